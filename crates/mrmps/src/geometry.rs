@@ -1,0 +1,140 @@
+//! Geometry builders: an open-top rectangular tank with wall and dummy layers,
+//! and rectangular blocks of fluid. Plain functions a front end (CLI, Python) can call.
+
+use crate::particles::{Kind, Particles};
+
+/// An open-top rectangular tank whose inner floor is y = 0 and inner left wall x = 0.
+#[derive(Debug, Clone, Copy)]
+pub struct Tank {
+    /// Inner width [m].
+    pub width: f64,
+    /// Inner height of the side walls [m].
+    pub height: f64,
+}
+
+/// A rectangle of fluid, lower-left corner `origin`, filled on a square lattice.
+#[derive(Debug, Clone, Copy)]
+pub struct FluidBlock {
+    /// Lower-left corner [m].
+    pub origin: [f64; 2],
+    /// Width and height [m].
+    pub size: [f64; 2],
+}
+
+/// Fills a block with particles of spacing `l` whose centres sit half a spacing
+/// inside the block edges, so that the block's area is exactly covered.
+pub fn fill_block(p: &mut Particles, block: &FluidBlock, l: f64) {
+    let nx = (block.size[0] / l + 1e-9).floor() as usize;
+    let ny = (block.size[1] / l + 1e-9).floor() as usize;
+    for j in 0..ny {
+        for i in 0..nx {
+            let x = block.origin[0] + (i as f64 + 0.5) * l;
+            let y = block.origin[1] + (j as f64 + 0.5) * l;
+            p.push([x, y], Kind::Fluid, l);
+        }
+    }
+}
+
+/// Adds the tank walls: one layer of wall particles at half a spacing outside the
+/// fluid region (on the line where a fluid lattice would continue), then
+/// `dummy_layers` layers of dummy particles behind it. Every dummy points to the
+/// wall particle nearest to it (`wall_ref`), whose pressure it mirrors.
+pub fn add_tank_walls(p: &mut Particles, tank: &Tank, l: f64, dummy_layers: usize) {
+    let nx = (tank.width / l + 1e-9).round() as i64;
+    let ny = (tank.height / l + 1e-9).round() as i64;
+    let layers = dummy_layers as i64 + 1;
+    // Lattice indices: fluid cells are i in 0..nx, j in 0..; walls are outside.
+    let first = p.len();
+    let mut index_of = std::collections::HashMap::new();
+    for j in -layers..ny {
+        for i in -layers..nx + layers {
+            let inside_x = (0..nx).contains(&i);
+            if inside_x && j >= 0 {
+                continue;
+            }
+            // Distance (in layers) to the fluid region.
+            let dx = if i < 0 {
+                -i
+            } else if i >= nx {
+                i - nx + 1
+            } else {
+                0
+            };
+            let dy = if j < 0 { -j } else { 0 };
+            let depth = dx.max(dy);
+            let kind = if depth == 1 { Kind::Wall } else { Kind::Dummy };
+            let x = (i as f64 + 0.5) * l;
+            let y = (j as f64 + 0.5) * l;
+            index_of.insert((i, j), p.len());
+            p.push([x, y], kind, l);
+        }
+    }
+    // Each dummy mirrors the wall particle reached by stepping toward the fluid.
+    for k in first..p.len() {
+        if p.kind[k] != Kind::Dummy {
+            continue;
+        }
+        let i = (p.pos[k][0] / l - 0.5).round() as i64;
+        let j = (p.pos[k][1] / l - 0.5).round() as i64;
+        // Project onto the wall layer: clamp into the columns -1..=nx and rows >= -1.
+        let (wi, wj) = (i.clamp(-1, nx), j.max(-1));
+        if let Some(&w) = index_of.get(&(wi, wj)) {
+            if p.kind[w] == Kind::Wall {
+                p.wall_ref[k] = w as u32;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn block_counts_and_extent() {
+        let mut p = Particles::default();
+        fill_block(
+            &mut p,
+            &FluidBlock {
+                origin: [0.0, 0.0],
+                size: [1.0, 0.5],
+            },
+            0.1,
+        );
+        assert_eq!(p.len(), 50);
+        let xmax = p.pos.iter().map(|q| q[0]).fold(0.0, f64::max);
+        assert!((xmax - 0.95).abs() < 1e-12);
+    }
+
+    #[test]
+    fn walls_have_one_wall_layer_and_every_dummy_a_wall() {
+        let mut p = Particles::default();
+        let l = 0.1;
+        add_tank_walls(
+            &mut p,
+            &Tank {
+                width: 1.0,
+                height: 1.0,
+            },
+            l,
+            4,
+        );
+        let walls = p.count(Kind::Wall);
+        // Floor row (10 + 2 corners) and two side columns of 10.
+        assert_eq!(walls, 12 + 20);
+        for k in 0..p.len() {
+            if p.kind[k] == Kind::Dummy {
+                let w = p.wall_ref[k];
+                assert!(w != u32::MAX, "dummy at {:?} has no wall", p.pos[k]);
+                let w = w as usize;
+                let d = (p.pos[k][0] - p.pos[w][0]).hypot(p.pos[k][1] - p.pos[w][1]);
+                assert!(d <= 4.0 * l * 2f64.sqrt() + 1e-9);
+            }
+        }
+        // No particle inside the fluid region.
+        assert!(p
+            .pos
+            .iter()
+            .all(|q| !(q[0] > 0.0 && q[0] < 1.0 && q[1] > 0.0)));
+    }
+}

@@ -1,0 +1,70 @@
+//! The MPS weight function (kernel) and its interaction radii.
+
+use serde::{Deserialize, Serialize};
+
+/// Which weight function W(r) the operators use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum KernelKind {
+    /// Eq. 4 (Zhang & Wan 2012): `r_e / (0.85 r + 0.15 r_e) - 1`, finite at r = 0. Default.
+    #[default]
+    Zhang2012,
+    /// Eq. 3 (Koshizuka et al. 1998): `r_e / r - 1`, singular at r = 0.
+    Koshizuka1998,
+}
+
+impl KernelKind {
+    /// W(r; r_e) for `0 <= r < r_e`, zero outside (eq. 3 or eq. 4).
+    #[inline]
+    pub fn weight(self, r: f64, re: f64) -> f64 {
+        if r >= re {
+            return 0.0;
+        }
+        match self {
+            KernelKind::Zhang2012 => re / (0.85 * r + 0.15 * re) - 1.0,
+            KernelKind::Koshizuka1998 => {
+                // Singular at r = 0; two particles on top of each other are a
+                // failed run, but the kernel itself must not return infinity.
+                re / r.max(1e-12 * re) - 1.0
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn zhang_kernel_values() {
+        let k = KernelKind::Zhang2012;
+        let re = 2.1;
+        assert!((k.weight(0.0, re) - (1.0 / 0.15 - 1.0)).abs() < 1e-12);
+        assert!((k.weight(1.0, re) - (2.1 / (0.85 + 0.315) - 1.0)).abs() < 1e-12);
+        // Continuous at the cut-off: W(r_e) = r_e / r_e - 1 = 0.
+        assert!(k.weight(re - 1e-12, re).abs() < 1e-9);
+        assert_eq!(k.weight(re, re), 0.0);
+        assert_eq!(k.weight(3.0, re), 0.0);
+    }
+
+    #[test]
+    fn koshizuka_kernel_values() {
+        let k = KernelKind::Koshizuka1998;
+        assert!((k.weight(1.0, 2.1) - 1.1).abs() < 1e-12);
+        assert!((k.weight(0.5, 4.0) - 7.0).abs() < 1e-12);
+        assert!(k.weight(0.0, 2.1).is_finite());
+        assert_eq!(k.weight(2.2, 2.1), 0.0);
+    }
+
+    #[test]
+    fn kernels_decrease_monotonically() {
+        for k in [KernelKind::Zhang2012, KernelKind::Koshizuka1998] {
+            let mut prev = f64::INFINITY;
+            for i in 1..100 {
+                let w = k.weight(i as f64 * 0.021, 2.1);
+                assert!(w <= prev);
+                prev = w;
+            }
+        }
+    }
+}

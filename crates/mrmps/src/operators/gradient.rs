@@ -1,0 +1,104 @@
+//! Pressure gradient models:
+//! - eq. 6 (conservative): (d/n⁰) Σ (P_j + P_i)(r_j − r_i) W / |r_j − r_i|²,
+//! - eq. 5 (difference):   (d/n⁰) Σ (P_j − P_i)(r_j − r_i) W / |r_j − r_i|²,
+//! - P_min:                (d/n⁰) Σ (P_j − P̂_i)(r_j − r_i) W / |r_j − r_i|², P̂_i = min(P_i, P_j).
+
+use super::{offset, DIM};
+use crate::kernel::KernelKind;
+use crate::neighbors::NeighborList;
+use crate::params::GradientForm;
+use rayon::prelude::*;
+
+/// Pressure gradient at every particle with `want(i)`; neighbours with
+/// `include(j)` false are left out (dummies under `DummyPressure::Excluded`).
+#[allow(clippy::too_many_arguments)]
+pub fn pressure_gradient(
+    pos: &[[f64; 2]],
+    p: &[f64],
+    list: &NeighborList,
+    kernel: KernelKind,
+    re: f64,
+    n0: f64,
+    form: GradientForm,
+    want: impl Fn(usize) -> bool + Sync,
+    include: impl Fn(usize) -> bool + Sync,
+) -> Vec<[f64; 2]> {
+    (0..pos.len())
+        .into_par_iter()
+        .map(|i| {
+            let mut g = [0.0; 2];
+            if !want(i) {
+                return g;
+            }
+            let in_range = |j: usize| {
+                let r = offset(pos, i, j).1;
+                include(j) && r < re && r > 0.0
+            };
+            let reference = match form {
+                GradientForm::Conservative => -p[i],
+                GradientForm::Difference => p[i],
+                GradientForm::PMin => list
+                    .of(i)
+                    .iter()
+                    .map(|&j| j as usize)
+                    .filter(|&j| in_range(j))
+                    .fold(p[i], |m, j| m.min(p[j])),
+            };
+            for &j in list.of(i) {
+                let j = j as usize;
+                let (d, r) = offset(pos, i, j);
+                if !include(j) || r >= re || r == 0.0 {
+                    continue;
+                }
+                let c = (p[j] - reference) / (r * r) * kernel.weight(r, re);
+                g[0] += c * d[0];
+                g[1] += c * d[1];
+            }
+            [DIM / n0 * g[0], DIM / n0 * g[1]]
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::operators::lattice;
+    use crate::reference::ReferenceValues;
+
+    #[test]
+    fn gradient_of_a_linear_field_inside_a_lattice() {
+        let l = 0.05;
+        let k = KernelKind::Zhang2012;
+        let r = ReferenceValues::from_lattice(k, l, 2.1, 4.0);
+        let (pos, list) = lattice::square(16, l, r.re_lap);
+        // P = 3x − 7y + 100: ∇P = (3, −7), exact on the lattice for every form.
+        let p: Vec<f64> = pos.iter().map(|q| 3.0 * q[0] - 7.0 * q[1] + 100.0).collect();
+        for form in [GradientForm::Conservative, GradientForm::Difference, GradientForm::PMin] {
+            let g = pressure_gradient(&pos, &p, &list, k, r.re, r.n0, form, |_| true, |_| true);
+            for i in lattice::interior(16, l, r.re) {
+                assert!((g[i][0] - 3.0).abs() < 1e-9, "{form:?} {:?}", g[i]);
+                assert!((g[i][1] + 7.0).abs() < 1e-9, "{form:?} {:?}", g[i]);
+            }
+        }
+    }
+
+    #[test]
+    fn conservative_form_is_antisymmetric_in_pairs() {
+        // Σ_i ∇P_i = 0 for eq. 6 over a closed set (momentum conservation).
+        let l = 0.1;
+        let k = KernelKind::Zhang2012;
+        let r = ReferenceValues::from_lattice(k, l, 2.1, 4.0);
+        let (mut pos, _) = lattice::square(8, l, r.re_lap);
+        for (n, q) in pos.iter_mut().enumerate() {
+            q[0] += 0.01 * ((n * 7 % 11) as f64 - 5.0) * l;
+            q[1] += 0.01 * ((n * 3 % 13) as f64 - 6.0) * l;
+        }
+        let list = crate::neighbors::build(&pos, r.re_lap);
+        let p: Vec<f64> = (0..pos.len()).map(|n| (n as f64 * 0.37).sin() + 2.0).collect();
+        let g = pressure_gradient(
+            &pos, &p, &list, k, r.re, r.n0, GradientForm::Conservative, |_| true, |_| true,
+        );
+        let s = g.iter().fold([0.0, 0.0], |a, b| [a[0] + b[0], a[1] + b[1]]);
+        assert!(s[0].abs() < 1e-9 && s[1].abs() < 1e-9, "{s:?}");
+    }
+}

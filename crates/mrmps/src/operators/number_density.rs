@@ -1,0 +1,44 @@
+//! Particle number density n_i = Σ_{j≠i} W(|r_j − r_i|).
+
+use super::offset;
+use crate::kernel::KernelKind;
+use crate::neighbors::NeighborList;
+use rayon::prelude::*;
+
+/// Number density of every particle at radius `re` (all kinds count).
+pub fn number_density(
+    pos: &[[f64; 2]],
+    list: &NeighborList,
+    kernel: KernelKind,
+    re: f64,
+) -> Vec<f64> {
+    (0..pos.len())
+        .into_par_iter()
+        .map(|i| {
+            list.of(i)
+                .iter()
+                .map(|&j| kernel.weight(offset(pos, i, j as usize).1, re))
+                .sum()
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::operators::lattice;
+    use crate::reference::ReferenceValues;
+
+    #[test]
+    fn equals_n0_inside_a_lattice() {
+        let l = 0.1;
+        let r = ReferenceValues::from_lattice(KernelKind::Zhang2012, l, 2.1, 4.0);
+        let (pos, list) = lattice::square(15, l, r.re_lap);
+        let n = number_density(&pos, &list, KernelKind::Zhang2012, r.re);
+        for i in lattice::interior(15, l, r.re) {
+            assert!((n[i] - r.n0).abs() < 1e-12);
+        }
+        // A corner particle sees a quarter of the lattice.
+        assert!(n[0] < 0.5 * r.n0);
+    }
+}

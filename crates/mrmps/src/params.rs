@@ -1,0 +1,199 @@
+//! Solver parameters: one documented struct, each default stated once here.
+//!
+//! These types deserialize straight from the `[solver]`, `[physics]` and `[time]`
+//! tables of a case file (see docs/CASES.md); unknown keys are rejected.
+
+use crate::kernel::KernelKind;
+use serde::{Deserialize, Serialize};
+
+/// Physical constants of the fluid.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Physics {
+    /// Density ρ [kg/m³].
+    pub density: f64,
+    /// Kinematic viscosity ν [m²/s].
+    pub viscosity: f64,
+    /// Gravitational acceleration [m/s²].
+    pub gravity: [f64; 2],
+}
+
+impl Default for Physics {
+    fn default() -> Self {
+        Self {
+            density: 1000.0,
+            viscosity: 1.0e-6,
+            gravity: [0.0, -9.81],
+        }
+    }
+}
+
+/// How the pressure gradient is discretised.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum GradientForm {
+    /// Eq. 6, (P_j + P_i): conserves momentum; the paper's choice.
+    Conservative,
+    /// Eq. 5, (P_j − P_i): consistent, no repulsion of its own.
+    Difference,
+    /// (P_j − P̂_i) with P̂_i the smallest pressure around i (Koshizuka & Oka 1996).
+    #[default]
+    PMin,
+}
+
+/// Free-surface test.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum SurfaceDetection {
+    /// |F_i| > α |F|⁰ alone (eq. 13).
+    Vector,
+    /// n_i < β_low n⁰: surface; n_i > β_high n⁰: interior; in between, eq. 13.
+    #[default]
+    VectorAndDensity,
+}
+
+/// Where dummy particles take their pressure from in the gradient.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum DummyPressure {
+    /// P_d = P_w + ρ g·(r_d − r_w), from the wall particle the dummy belongs to.
+    #[default]
+    Mirrored,
+    /// Dummies are left out of the gradient.
+    Excluded,
+}
+
+/// Dynamic particle collision (Koshizuka-style impulse between approaching pairs).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Collision {
+    /// On or off.
+    pub enabled: bool,
+    /// Pairs closer than `distance`·(L_i + L_j)/2 collide.
+    pub distance: f64,
+    /// Coefficient of restitution of the normal relative velocity.
+    pub restitution: f64,
+}
+
+impl Default for Collision {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            distance: 0.5,
+            restitution: 0.2,
+        }
+    }
+}
+
+/// Lattice-restoring pair force (docs/STABILITY.md): repulsive closer than one
+/// spacing, attractive between one spacing and `cutoff` spacings, scaled by ρ|g|L.
+/// It gives the particle lattice the shear stiffness the MPS gradient lacks.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PairStabilizer {
+    /// Dimensionless strength c_s; 0 turns it off.
+    pub strength: f64,
+    /// Range in spacings q_c (> √2 so that diagonal neighbours take part).
+    pub cutoff: f64,
+}
+
+impl Default for PairStabilizer {
+    fn default() -> Self {
+        Self {
+            strength: 0.0,
+            cutoff: 1.8,
+        }
+    }
+}
+
+/// Every numerical choice of the scheme.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SolverParams {
+    /// Weight function (eq. 4 or eq. 3).
+    pub kernel: KernelKind,
+    /// r_e / L for number density, gradient, divergence and F.
+    pub re_factor: f64,
+    /// r_e,lap / L for the Laplacian.
+    pub re_lap_factor: f64,
+    /// γ of the mixed PPE source (eq. 11).
+    pub gamma: f64,
+    /// Pressure gradient form.
+    pub gradient: GradientForm,
+    /// Free-surface test.
+    pub surface: SurfaceDetection,
+    /// α of eq. 13 in units of |F|⁰.
+    pub surface_alpha: f64,
+    /// Below `surface_beta_low`·n⁰ a particle is surface whatever F says.
+    pub surface_beta_low: f64,
+    /// Above `surface_beta_high`·n⁰ a particle is interior whatever F says.
+    pub surface_beta_high: f64,
+    /// Clamp negative pressures to zero before the gradient.
+    pub clamp_negative_pressure: bool,
+    /// Dummy pressure in the gradient.
+    pub dummy_pressure: DummyPressure,
+    /// Quasi-compressibility κ [1/Pa] added to the PPE diagonal as ρκ/Δt² (0: off).
+    pub compressibility: f64,
+    /// Relative residual tolerance of the PPE solve.
+    pub ppe_tolerance: f64,
+    /// Iteration cap of the PPE solve; reaching it is an error.
+    pub ppe_max_iterations: usize,
+    /// Collision model.
+    pub collision: Collision,
+    /// Lattice-restoring pair force.
+    pub pair_stabilizer: PairStabilizer,
+}
+
+impl Default for SolverParams {
+    fn default() -> Self {
+        Self {
+            kernel: KernelKind::Zhang2012,
+            re_factor: 2.1,
+            re_lap_factor: 4.0,
+            gamma: 0.01,
+            gradient: GradientForm::PMin,
+            surface: SurfaceDetection::VectorAndDensity,
+            surface_alpha: 0.9,
+            surface_beta_low: 0.8,
+            surface_beta_high: 0.97,
+            clamp_negative_pressure: true,
+            dummy_pressure: DummyPressure::Mirrored,
+            compressibility: 0.0,
+            ppe_tolerance: 1e-8,
+            ppe_max_iterations: 20_000,
+            collision: Collision::default(),
+            pair_stabilizer: PairStabilizer::default(),
+        }
+    }
+}
+
+/// Time stepping.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TimeParams {
+    /// End of the simulation [s].
+    pub end: f64,
+    /// Courant number C = u_max Δt / L_min.
+    pub courant: f64,
+    /// Largest time step [s]; when absent, C·L_min/√(2 g H) with H the highest fluid particle.
+    pub dt_max: Option<f64>,
+    /// A step shorter than this stops the run as unstable [s].
+    pub dt_min: f64,
+    /// Interval between time-series rows [s].
+    pub output_interval: f64,
+    /// Interval between VTU frames [s].
+    pub frame_interval: f64,
+}
+
+impl Default for TimeParams {
+    fn default() -> Self {
+        Self {
+            end: 1.0,
+            courant: 0.2,
+            dt_max: None,
+            dt_min: 1e-7,
+            output_interval: 0.01,
+            frame_interval: 0.1,
+        }
+    }
+}

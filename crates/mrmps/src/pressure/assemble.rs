@@ -1,0 +1,186 @@
+//! Assembly of the PPE, eq. 11, for the particles whose pressure is unknown
+//! (fluid and wall particles not on the free surface).
+//!
+//! Eq. 8 applied to P gives, for unknown i,
+//! Σ_j a_ij (P_j − P_i) − (ρκ/Δt²) P_i = b_i,  a_ij = 2d W(r_ij)/(n⁰λ⁰),
+//! where surface particles carry P_j = 0 (Dirichlet) and dummy particles are
+//! left out (zero normal gradient behind the wall layer). Multiplied by −1 the
+//! matrix is symmetric positive definite, so CG applies.
+
+use crate::kernel::KernelKind;
+use crate::neighbors::NeighborList;
+use crate::operators::laplacian::pair_coefficient;
+use crate::operators::offset;
+use crate::particles::Kind;
+use rayon::prelude::*;
+
+use super::csr::CsrMatrix;
+
+/// The assembled system A x = rhs and the map between unknowns and particles.
+#[derive(Debug, Clone, Default)]
+pub struct PpeSystem {
+    /// The symmetric positive definite matrix (−Laplacian plus compressibility).
+    pub matrix: CsrMatrix,
+    /// Right-hand side, −b_i.
+    pub rhs: Vec<f64>,
+    /// For each particle, its unknown, or `u32::MAX` when its pressure is not solved.
+    pub unknown_of: Vec<u32>,
+    /// For each unknown, its particle.
+    pub particle_of: Vec<u32>,
+}
+
+/// Inputs of the assembly that describe the discretisation.
+#[derive(Debug, Clone, Copy)]
+pub struct PpeCoefficients {
+    /// Weight function.
+    pub kernel: KernelKind,
+    /// Laplacian radius [m].
+    pub re_lap: f64,
+    /// n⁰ at the Laplacian radius.
+    pub n0_lap: f64,
+    /// λ⁰ [m²].
+    pub lambda0: f64,
+    /// ρκ/Δt² of quasi-compressibility [1/m²·…], 0 when off.
+    pub compressibility_diagonal: f64,
+}
+
+/// Assembles the PPE; `source[i]` is b_i of eq. 11 for every particle.
+pub fn assemble_ppe(
+    pos: &[[f64; 2]],
+    kind: &[Kind],
+    free_surface: &[bool],
+    list: &NeighborList,
+    source: &[f64],
+    c: &PpeCoefficients,
+) -> PpeSystem {
+    let n = pos.len();
+    let mut unknown_of = vec![u32::MAX; n];
+    let mut particle_of = Vec::new();
+    for i in 0..n {
+        if kind[i] != Kind::Dummy && !free_surface[i] {
+            unknown_of[i] = particle_of.len() as u32;
+            particle_of.push(i as u32);
+        }
+    }
+    let rows: Vec<Vec<(u32, f64)>> = particle_of
+        .par_iter()
+        .map(|&pi| {
+            let i = pi as usize;
+            let mut row = Vec::with_capacity(list.of(i).len() + 1);
+            let mut diag = c.compressibility_diagonal;
+            for &j in list.of(i) {
+                let j = j as usize;
+                if kind[j] == Kind::Dummy {
+                    continue;
+                }
+                let a = pair_coefficient(c.kernel, offset(pos, i, j).1, c.re_lap, c.n0_lap, c.lambda0);
+                if a == 0.0 {
+                    continue;
+                }
+                diag += a;
+                if unknown_of[j] != u32::MAX {
+                    row.push((unknown_of[j], -a));
+                }
+            }
+            row.push((unknown_of[i], diag));
+            row.sort_unstable_by_key(|e| e.0);
+            row
+        })
+        .collect();
+    let rhs = particle_of.iter().map(|&i| -source[i as usize]).collect();
+    PpeSystem {
+        matrix: CsrMatrix::from_rows(rows),
+        rhs,
+        unknown_of,
+        particle_of,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{add_tank_walls, fill_block, FluidBlock, Tank};
+    use crate::neighbors;
+    use crate::particles::Particles;
+    use crate::pressure::cg::solve_pcg;
+    use crate::reference::ReferenceValues;
+
+    fn small_tank() -> (Particles, NeighborList, ReferenceValues) {
+        let l = 0.1;
+        let mut p = Particles::default();
+        fill_block(&mut p, &FluidBlock { origin: [0.0, 0.0], size: [0.6, 0.5] }, l);
+        add_tank_walls(&mut p, &Tank { width: 0.6, height: 0.7 }, l, 4);
+        let r = ReferenceValues::from_lattice(KernelKind::Zhang2012, l, 2.1, 4.0);
+        let list = neighbors::build(&p.pos, r.re_lap);
+        (p, list, r)
+    }
+
+    fn coefficients(r: &ReferenceValues) -> PpeCoefficients {
+        PpeCoefficients {
+            kernel: KernelKind::Zhang2012,
+            re_lap: r.re_lap,
+            n0_lap: r.n0_lap,
+            lambda0: r.lambda0,
+            compressibility_diagonal: 0.0,
+        }
+    }
+
+    /// Dense Gaussian elimination with partial pivoting, for the reference solve.
+    fn dense_solve(a: &CsrMatrix, b: &[f64]) -> Vec<f64> {
+        let n = b.len();
+        let mut m = vec![vec![0.0; n + 1]; n];
+        for i in 0..n {
+            for k in a.row_start[i]..a.row_start[i + 1] {
+                m[i][a.col[k] as usize] = a.val[k];
+            }
+            m[i][n] = b[i];
+        }
+        for c in 0..n {
+            let piv = (c..n).max_by(|&x, &y| m[x][c].abs().total_cmp(&m[y][c].abs())).unwrap();
+            m.swap(c, piv);
+            for r in c + 1..n {
+                let f = m[r][c] / m[c][c];
+                for k in c..=n {
+                    m[r][k] -= f * m[c][k];
+                }
+            }
+        }
+        let mut x = vec![0.0; n];
+        for r in (0..n).rev() {
+            let s: f64 = (r + 1..n).map(|k| m[r][k] * x[k]).sum();
+            x[r] = (m[r][n] - s) / m[r][r];
+        }
+        x
+    }
+
+    #[test]
+    fn matrix_is_symmetric_and_cg_matches_a_direct_solve() {
+        let (p, list, r) = small_tank();
+        // Top fluid row and the wall particles above it are Dirichlet.
+        let surface: Vec<bool> = p.pos.iter().map(|q| q[1] > 0.4).collect();
+        let source: Vec<f64> = (0..p.len()).map(|i| ((i * 37 % 17) as f64 - 8.0) * 1e3).collect();
+        let sys = assemble_ppe(&p.pos, &p.kind, &surface, &list, &source, &coefficients(&r));
+        assert!(sys.matrix.n() > 30);
+        assert!(sys.matrix.asymmetry() < 1e-14, "asymmetry {}", sys.matrix.asymmetry());
+        let direct = dense_solve(&sys.matrix, &sys.rhs);
+        let mut x = vec![0.0; sys.rhs.len()];
+        let stats = solve_pcg(&sys.matrix, &sys.rhs, &mut x, 1e-12, 10_000);
+        assert!(stats.converged);
+        let scale = direct.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for k in 0..x.len() {
+            assert!((x[k] - direct[k]).abs() < 1e-8 * scale, "{} vs {}", x[k], direct[k]);
+        }
+    }
+
+    #[test]
+    fn dummies_and_surface_particles_have_no_unknown() {
+        let (p, list, r) = small_tank();
+        let surface: Vec<bool> = p.pos.iter().map(|q| q[1] > 0.4).collect();
+        let source = vec![0.0; p.len()];
+        let sys = assemble_ppe(&p.pos, &p.kind, &surface, &list, &source, &coefficients(&r));
+        for i in 0..p.len() {
+            let has = sys.unknown_of[i] != u32::MAX;
+            assert_eq!(has, p.kind[i] != Kind::Dummy && !surface[i]);
+        }
+    }
+}

@@ -1,0 +1,83 @@
+//! Compressed sparse row matrix with a parallel, deterministic mat-vec.
+//!
+//! Written by hand: the solver needs only y = A x, the diagonal and a
+//! row-parallel build, and the crates that offer CSR (sprs, faer) would bring
+//! no preconditioned CG of the kind needed here.
+
+use rayon::prelude::*;
+
+/// A square sparse matrix in CSR form.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct CsrMatrix {
+    /// Row pointers, length n + 1.
+    pub row_start: Vec<usize>,
+    /// Column of each stored entry.
+    pub col: Vec<u32>,
+    /// Value of each stored entry.
+    pub val: Vec<f64>,
+}
+
+impl CsrMatrix {
+    /// Number of rows.
+    pub fn n(&self) -> usize {
+        self.row_start.len().saturating_sub(1)
+    }
+
+    /// Builds from per-row (column, value) lists.
+    pub fn from_rows(rows: Vec<Vec<(u32, f64)>>) -> Self {
+        let mut row_start = Vec::with_capacity(rows.len() + 1);
+        row_start.push(0);
+        let nnz: usize = rows.iter().map(Vec::len).sum();
+        let (mut col, mut val) = (Vec::with_capacity(nnz), Vec::with_capacity(nnz));
+        for r in rows {
+            for (c, v) in r {
+                col.push(c);
+                val.push(v);
+            }
+            row_start.push(col.len());
+        }
+        Self { row_start, col, val }
+    }
+
+    /// y = A x, rows in parallel (each row summed in a fixed order).
+    pub fn mul_into(&self, x: &[f64], y: &mut [f64]) {
+        y.par_iter_mut().enumerate().for_each(|(i, yi)| {
+            let mut s = 0.0;
+            for k in self.row_start[i]..self.row_start[i + 1] {
+                s += self.val[k] * x[self.col[k] as usize];
+            }
+            *yi = s;
+        });
+    }
+
+    /// Entry (i, j), 0 when not stored.
+    pub fn get(&self, i: usize, j: usize) -> f64 {
+        (self.row_start[i]..self.row_start[i + 1])
+            .filter(|&k| self.col[k] as usize == j)
+            .map(|k| self.val[k])
+            .sum()
+    }
+
+    /// The diagonal.
+    pub fn diagonal(&self) -> Vec<f64> {
+        (0..self.n()).map(|i| self.get(i, i)).collect()
+    }
+
+    /// Largest |A_ij − A_ji| over stored entries, relative to the largest |A_ij|.
+    pub fn asymmetry(&self) -> f64 {
+        let mut worst: f64 = 0.0;
+        let mut scale: f64 = 0.0;
+        for i in 0..self.n() {
+            for k in self.row_start[i]..self.row_start[i + 1] {
+                let j = self.col[k] as usize;
+                scale = scale.max(self.val[k].abs());
+                worst = worst.max((self.val[k] - self.get(j, i)).abs());
+            }
+        }
+        if scale == 0.0 {
+            0.0
+        } else {
+            worst / scale
+        }
+    }
+}

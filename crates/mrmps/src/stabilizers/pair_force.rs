@@ -1,0 +1,96 @@
+//! Lattice-restoring pair force (this project's; derivation in docs/STABILITY.md).
+//!
+//! The repulsive part of every MPS pressure gradient (the P_i or P̂_i term) is a
+//! central force that decreases with distance. On a square lattice such a force
+//! has negative shear stiffness: rows slide sideways with alternating sign and the
+//! mode grows at a rate √(c g / L), which is the still-tank blow-up of METHOD.md §2b.
+//! This force, in the spirit of the space-potential particle of Tsukamoto et al.
+//! (2016), is repulsive closer than one spacing and attractive between one and
+//! q_c spacings, so it vanishes on the lattice and gives it positive stiffness:
+//!
+//! a_i = c_s |g| (d/n⁰) Σ_j φ(r_ij / L_ij) (r_i − r_j)/|r_i − r_j|,
+//! φ(q) = (1 − q)(q_c − q) for q < q_c, else 0, with L_ij = (L_i + L_j)/2.
+
+use crate::neighbors::NeighborList;
+use crate::operators::{offset, DIM};
+use crate::particles::Kind;
+use crate::params::PairStabilizer;
+use rayon::prelude::*;
+
+/// Shape φ(q) of the pair force.
+#[inline]
+pub fn shape(q: f64, cutoff: f64) -> f64 {
+    if q < cutoff {
+        (1.0 - q) * (cutoff - q)
+    } else {
+        0.0
+    }
+}
+
+/// Acceleration of every fluid particle from the pair force (zero for walls).
+pub fn pair_stabilizer_acceleration(
+    pos: &[[f64; 2]],
+    kind: &[Kind],
+    spacing: &[f64],
+    list: &NeighborList,
+    s: &PairStabilizer,
+    gravity: f64,
+    n0: f64,
+) -> Vec<[f64; 2]> {
+    let scale = s.strength * gravity * DIM / n0;
+    (0..pos.len())
+        .into_par_iter()
+        .map(|i| {
+            let mut a = [0.0; 2];
+            if kind[i] != Kind::Fluid || s.strength == 0.0 {
+                return a;
+            }
+            for &j in list.of(i) {
+                let j = j as usize;
+                let (d, r) = offset(pos, i, j);
+                let l = 0.5 * (spacing[i] + spacing[j]);
+                let phi = shape(r / l, s.cutoff);
+                if phi == 0.0 || r == 0.0 {
+                    continue;
+                }
+                a[0] -= scale * phi * d[0] / r;
+                a[1] -= scale * phi * d[1] / r;
+            }
+            a
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::operators::lattice;
+
+    #[test]
+    fn vanishes_on_a_lattice_and_restores_a_displaced_particle() {
+        let l = 0.1;
+        let (mut pos, list) = lattice::square(9, l, 0.4);
+        let n = pos.len();
+        let kind = vec![Kind::Fluid; n];
+        let spacing = vec![l; n];
+        let s = PairStabilizer { strength: 1.0, cutoff: 1.8 };
+        let centre = 4 * 9 + 4;
+        let a = pair_stabilizer_acceleration(&pos, &kind, &spacing, &list, &s, 9.81, 5.0);
+        assert!(a[centre][0].abs() < 1e-12 && a[centre][1].abs() < 1e-12);
+        // Displace the centre particle: the force pushes it back.
+        pos[centre][0] += 0.1 * l;
+        pos[centre][1] -= 0.05 * l;
+        let a = pair_stabilizer_acceleration(&pos, &kind, &spacing, &list, &s, 9.81, 5.0);
+        assert!(a[centre][0] < 0.0 && a[centre][1] > 0.0, "{:?}", a[centre]);
+    }
+
+    #[test]
+    fn pair_forces_cancel_in_sum() {
+        let pos = vec![[0.0, 0.0], [0.07, 0.02], [0.15, -0.03]];
+        let list = crate::neighbors::build(&pos, 0.5);
+        let s = PairStabilizer { strength: 2.0, cutoff: 1.8 };
+        let a = pair_stabilizer_acceleration(&pos, &[Kind::Fluid; 3], &[0.1; 3], &list, &s, 9.81, 5.0);
+        let sum = a.iter().fold([0.0; 2], |m, v| [m[0] + v[0], m[1] + v[1]]);
+        assert!(sum[0].abs() < 1e-12 && sum[1].abs() < 1e-12);
+    }
+}

@@ -1,0 +1,345 @@
+//! The time loop: one semi-implicit MPS step (METHOD.md §2, Koshizuka's two stages).
+//!
+//! Positions used by each term:
+//! - viscosity and the number density n^k of the γ term (eq. 11) at r^k, as eq. 11 writes;
+//! - collision, free-surface flags, ∇·u* and the PPE matrix at the predicted r*,
+//!   because the pressure must correct the motion that was predicted;
+//! - the pressure gradient at r*, the configuration the pressure was solved on.
+//!
+//! One neighbour list, built at r^k with a skin of half a spacing, serves the whole
+//! step: with C ≤ 0.2 no pair closes in by more than 0.4 L in one step.
+
+use crate::error::SimError;
+use crate::neighbors;
+use crate::operators::{divergence, laplacian_vector, number_density, pressure_gradient};
+use crate::params::{DummyPressure, Physics, SolverParams, TimeParams};
+use crate::particles::{Kind, Particles};
+use crate::pressure::assemble::PpeCoefficients;
+use crate::pressure::{assemble_ppe, solve_pcg, SolveStats};
+use crate::reference::ReferenceValues;
+use crate::stabilizers::{collide, pair_stabilizer_acceleration};
+use crate::surface::{asymmetry, SurfaceTest};
+use std::time::Instant;
+
+/// Wall-clock seconds spent in each phase so far.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PhaseTimes {
+    /// Neighbour search.
+    pub neighbor_search: f64,
+    /// PPE assembly (with its source terms).
+    pub ppe_assembly: f64,
+    /// PPE solve.
+    pub ppe_solve: f64,
+    /// Everything else in the step.
+    pub other: f64,
+}
+
+/// What one step did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepReport {
+    /// The time step taken [s].
+    pub dt: f64,
+    /// The PPE solve.
+    pub ppe: SolveStats,
+    /// Particles flagged as free surface.
+    pub surface_count: usize,
+    /// Largest fluid speed after the step [m/s].
+    pub max_speed: f64,
+}
+
+/// A running simulation: the particle state, the parameters and the clock.
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    /// The particles.
+    pub particles: Particles,
+    /// Fluid constants.
+    pub physics: Physics,
+    /// Numerical choices.
+    pub solver: SolverParams,
+    /// Time stepping.
+    pub time_params: TimeParams,
+    /// Reference lattice values (one particle size).
+    pub reference: ReferenceValues,
+    /// Lower-left and upper-right corners of the domain fluid may not leave [m].
+    pub domain: [[f64; 2]; 2],
+    /// Simulated time [s].
+    pub time: f64,
+    /// Steps taken.
+    pub step_count: u64,
+    /// The next time step [s].
+    pub dt: f64,
+    /// The time-step ceiling [s].
+    pub dt_max: f64,
+    /// Phase timers.
+    pub timers: PhaseTimes,
+}
+
+impl Simulation {
+    /// Sets up a simulation; checks that the particle set can be simulated.
+    pub fn new(
+        particles: Particles,
+        physics: Physics,
+        solver: SolverParams,
+        time_params: TimeParams,
+        domain: [[f64; 2]; 2],
+    ) -> Result<Self, SimError> {
+        let l = particles
+            .spacing
+            .iter()
+            .copied()
+            .reduce(f64::min)
+            .ok_or_else(|| SimError::Setup("no particles".into()))?;
+        if particles.spacing.iter().any(|&s| (s - l).abs() > 1e-12 * l) {
+            return Err(SimError::Setup(
+                "particles of different sizes need the multi-resolution scheme, not available yet".into(),
+            ));
+        }
+        let reference = ReferenceValues::from_lattice(solver.kernel, l, solver.re_factor, solver.re_lap_factor);
+        let g = physics.gravity[0].hypot(physics.gravity[1]);
+        let fluid_y = particles
+            .pos
+            .iter()
+            .zip(&particles.kind)
+            .filter(|(_, k)| **k == Kind::Fluid)
+            .map(|(p, _)| p[1]);
+        let (ymin, ymax) = fluid_y.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| (a.min(y), b.max(y)));
+        let height = (ymax - ymin + l).max(l);
+        let dt_max = time_params
+            .dt_max
+            .unwrap_or_else(|| time_params.courant * l / (2.0 * g * height).sqrt().max(1e-12));
+        let mut sim = Self {
+            particles,
+            physics,
+            solver,
+            time_params,
+            reference,
+            domain,
+            time: 0.0,
+            step_count: 0,
+            dt: dt_max,
+            dt_max,
+            timers: PhaseTimes::default(),
+        };
+        let list = neighbors::build(&sim.particles.pos, reference.re_lap);
+        sim.particles.number_density = number_density(&sim.particles.pos, &list, solver.kernel, reference.re);
+        Ok(sim)
+    }
+
+    /// Smallest particle spacing [m].
+    pub fn min_spacing(&self) -> f64 {
+        self.reference.spacing
+    }
+
+    fn surface_test(&self) -> SurfaceTest {
+        SurfaceTest {
+            method: self.solver.surface,
+            alpha: self.solver.surface_alpha,
+            f0: self.reference.f0,
+            n0: self.reference.n0,
+            beta_low: self.solver.surface_beta_low,
+            beta_high: self.solver.surface_beta_high,
+        }
+    }
+
+    /// Advances one time step.
+    pub fn step(&mut self) -> Result<StepReport, SimError> {
+        let t0 = Instant::now();
+        let dt = self.dt;
+        let r = self.reference;
+        let (rho, nu, g) = (self.physics.density, self.physics.viscosity, self.physics.gravity);
+        let k = self.solver.kernel;
+        let list = neighbors::build(&self.particles.pos, r.re_lap + 0.5 * r.spacing);
+        let t1 = Instant::now();
+        self.timers.neighbor_search += (t1 - t0).as_secs_f64();
+
+        let p = &self.particles;
+        let is_fluid = |i: usize| p.kind[i] == Kind::Fluid;
+        // Number density at r^k for the γ term of eq. 11.
+        let n_k = number_density(&p.pos, &list, k, r.re);
+        // Stage 1: explicit viscosity (eq. 8 on u) and gravity, u* and r*.
+        let lap_u = laplacian_vector(&p.pos, &p.vel, &list, k, r.re_lap, r.n0_lap, r.lambda0, is_fluid);
+        let mut vel_star = p.vel.clone();
+        let mut pos_star = p.pos.clone();
+        for i in 0..p.len() {
+            if is_fluid(i) {
+                for d in 0..2 {
+                    vel_star[i][d] += dt * (nu * lap_u[i][d] + g[d]);
+                    pos_star[i][d] += dt * vel_star[i][d];
+                }
+            }
+        }
+        if self.solver.collision.enabled {
+            let dv = collide(&pos_star, &vel_star, &p.kind, &p.spacing, &list, &self.solver.collision);
+            for i in 0..p.len() {
+                for d in 0..2 {
+                    vel_star[i][d] += dv[i][d];
+                    pos_star[i][d] += dt * dv[i][d];
+                }
+            }
+        }
+        let t_stage2 = Instant::now();
+        self.timers.other += (t_stage2 - t1).as_secs_f64();
+        // Stage 2: number density and free surface at r*, then the PPE (eq. 11).
+        let n_star = number_density(&pos_star, &list, k, r.re);
+        let f_star = asymmetry(&pos_star, &list, k, r.re, r.n0);
+        let test = self.surface_test();
+        let free_surface: Vec<bool> = (0..p.len())
+            .map(|i| p.kind[i] != Kind::Dummy && test.is_surface(n_star[i], f_star[i]))
+            .collect();
+        let div = divergence(&pos_star, &vel_star, &list, k, r.re, r.n0, |i| p.kind[i] != Kind::Dummy);
+        let gamma = self.solver.gamma;
+        let source: Vec<f64> = (0..p.len())
+            .map(|i| (1.0 - gamma) * rho / dt * div[i] - gamma * rho / (dt * dt) * (n_k[i] - r.n0) / r.n0)
+            .collect();
+        let coefficients = PpeCoefficients {
+            kernel: k,
+            re_lap: r.re_lap,
+            n0_lap: r.n0_lap,
+            lambda0: r.lambda0,
+            compressibility_diagonal: rho * self.solver.compressibility / (dt * dt),
+        };
+        let system = assemble_ppe(&pos_star, &p.kind, &free_surface, &list, &source, &coefficients);
+        let t2 = Instant::now();
+        self.timers.ppe_assembly += (t2 - t_stage2).as_secs_f64();
+
+        // Warm start from the last pressure.
+        let mut x: Vec<f64> = system.particle_of.iter().map(|&i| p.pressure[i as usize]).collect();
+        let stats = solve_pcg(
+            &system.matrix,
+            &system.rhs,
+            &mut x,
+            self.solver.ppe_tolerance,
+            self.solver.ppe_max_iterations,
+        );
+        let t3 = Instant::now();
+        self.timers.ppe_solve += (t3 - t2).as_secs_f64();
+        if !stats.converged {
+            return Err(SimError::PpeNotConverged {
+                step: self.step_count,
+                time: self.time,
+                iterations: stats.iterations,
+                residual: stats.relative_residual,
+                tolerance: self.solver.ppe_tolerance,
+            });
+        }
+
+        // Pressure: solved values, zero on the surface, clamp, dummies mirror their wall.
+        let mut pressure = vec![0.0; p.len()];
+        for (u, &i) in system.particle_of.iter().enumerate() {
+            pressure[i as usize] = if self.solver.clamp_negative_pressure { x[u].max(0.0) } else { x[u] };
+        }
+        for i in 0..p.len() {
+            let w = p.wall_ref[i];
+            if p.kind[i] == Kind::Dummy && w != u32::MAX {
+                let w = w as usize;
+                let hydro = rho * (g[0] * (p.pos[i][0] - p.pos[w][0]) + g[1] * (p.pos[i][1] - p.pos[w][1]));
+                pressure[i] = pressure[w] + hydro;
+                if self.solver.clamp_negative_pressure {
+                    pressure[i] = pressure[i].max(0.0);
+                }
+            }
+        }
+        let include = |j: usize| {
+            !(p.kind[j] == Kind::Dummy && self.solver.dummy_pressure == DummyPressure::Excluded)
+        };
+        let grad = pressure_gradient(&pos_star, &pressure, &list, k, r.re, r.n0, self.solver.gradient, is_fluid, include);
+        let gmag = g[0].hypot(g[1]);
+        let stab = pair_stabilizer_acceleration(
+            &pos_star,
+            &p.kind,
+            &p.spacing,
+            &list,
+            &self.solver.pair_stabilizer,
+            gmag,
+            r.n0,
+        );
+        // Correction: u^{k+1} = u* − Δt/ρ ∇P (+ stabiliser), r^{k+1} = r* + Δt (u^{k+1} − u*).
+        let p = &mut self.particles;
+        for i in 0..p.len() {
+            if p.kind[i] != Kind::Fluid {
+                continue;
+            }
+            for d in 0..2 {
+                let du = dt * (-grad[i][d] / rho + stab[i][d]);
+                p.vel[i][d] = vel_star[i][d] + du;
+                p.pos[i][d] = pos_star[i][d] + dt * du;
+            }
+        }
+        p.pressure = pressure;
+        p.number_density = n_star;
+        p.free_surface = free_surface;
+        self.time += dt;
+        self.step_count += 1;
+        self.check_state()?;
+        let max_speed = self.particles.max_speed();
+        self.dt = self.next_dt(max_speed)?;
+        self.timers.other += t3.elapsed().as_secs_f64();
+        Ok(StepReport {
+            dt,
+            ppe: stats,
+            surface_count: self.particles.free_surface.iter().filter(|&&s| s).count(),
+            max_speed,
+        })
+    }
+
+    /// The adaptive step: C·L/u_max, at most `dt_max`, never below `dt_min`.
+    fn next_dt(&self, max_speed: f64) -> Result<f64, SimError> {
+        let l = self.min_spacing();
+        let mut dt = self.dt_max;
+        if max_speed > 0.0 {
+            dt = dt.min(self.time_params.courant * l / max_speed);
+        }
+        if self.physics.viscosity > 0.0 {
+            dt = dt.min(0.125 * l * l / self.physics.viscosity);
+        }
+        if dt < self.time_params.dt_min {
+            return Err(SimError::TimeStepCollapsed {
+                step: self.step_count,
+                time: self.time,
+                dt,
+                dt_min: self.time_params.dt_min,
+                max_speed,
+            });
+        }
+        Ok(dt)
+    }
+
+    /// Stops on non-finite values or fluid outside the domain.
+    fn check_state(&self) -> Result<(), SimError> {
+        let p = &self.particles;
+        let [lo, hi] = self.domain;
+        for i in 0..p.len() {
+            if p.kind[i] != Kind::Fluid {
+                continue;
+            }
+            let q = p.pos[i];
+            let bad = |what| SimError::NonFinite {
+                what,
+                step: self.step_count,
+                time: self.time,
+                particle: i,
+                x: q[0],
+                y: q[1],
+            };
+            if !(q[0].is_finite() && q[1].is_finite()) {
+                return Err(bad("position"));
+            }
+            if !(p.vel[i][0].is_finite() && p.vel[i][1].is_finite()) {
+                return Err(bad("velocity"));
+            }
+            if !p.pressure[i].is_finite() {
+                return Err(bad("pressure"));
+            }
+            if q[0] < lo[0] || q[0] > hi[0] || q[1] < lo[1] || q[1] > hi[1] {
+                return Err(SimError::LeftDomain {
+                    step: self.step_count,
+                    time: self.time,
+                    particle: i,
+                    x: q[0],
+                    y: q[1],
+                });
+            }
+        }
+        Ok(())
+    }
+}

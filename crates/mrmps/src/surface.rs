@@ -1,0 +1,105 @@
+//! Free-surface detection: the asymmetry vector F of eq. 13,
+//! F_i = (d/n⁰) Σ (r_i − r_j) W(r_ij) / |r_i − r_j|, optionally with the
+//! number-density pre-test of eq. 12.
+
+use crate::kernel::KernelKind;
+use crate::neighbors::NeighborList;
+use crate::operators::{offset, DIM};
+use crate::params::SurfaceDetection;
+use rayon::prelude::*;
+
+/// Thresholds of the test, in units of the reference lattice.
+#[derive(Debug, Clone, Copy)]
+pub struct SurfaceTest {
+    /// Which test.
+    pub method: SurfaceDetection,
+    /// Surface when |F| > `alpha`·|F|⁰.
+    pub alpha: f64,
+    /// |F|⁰ of the reference lattice.
+    pub f0: f64,
+    /// n⁰ of the reference lattice.
+    pub n0: f64,
+    /// n < `beta_low`·n⁰: surface.
+    pub beta_low: f64,
+    /// n > `beta_high`·n⁰: interior.
+    pub beta_high: f64,
+}
+
+/// |F_i| of eq. 13 at radius `re` for every particle (all kinds as neighbours).
+pub fn asymmetry(pos: &[[f64; 2]], list: &NeighborList, kernel: KernelKind, re: f64, n0: f64) -> Vec<f64> {
+    (0..pos.len())
+        .into_par_iter()
+        .map(|i| {
+            let mut f = [0.0; 2];
+            for &j in list.of(i) {
+                let (d, r) = offset(pos, i, j as usize);
+                if r >= re || r == 0.0 {
+                    continue;
+                }
+                let w = kernel.weight(r, re) / r;
+                f[0] -= d[0] * w;
+                f[1] -= d[1] * w;
+            }
+            DIM / n0 * f[0].hypot(f[1])
+        })
+        .collect()
+}
+
+impl SurfaceTest {
+    /// Is a particle with number density `n` and asymmetry `f` on the free surface?
+    pub fn is_surface(&self, n: f64, f: f64) -> bool {
+        let by_vector = f > self.alpha * self.f0;
+        match self.method {
+            SurfaceDetection::Vector => by_vector,
+            SurfaceDetection::VectorAndDensity => {
+                if n < self.beta_low * self.n0 {
+                    true
+                } else if n > self.beta_high * self.n0 {
+                    false
+                } else {
+                    by_vector
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::operators::{lattice, number_density};
+    use crate::reference::ReferenceValues;
+
+    #[test]
+    fn flags_exactly_the_top_rows_of_a_block() {
+        let l = 0.1;
+        let k = KernelKind::Zhang2012;
+        let r = ReferenceValues::from_lattice(k, l, 2.1, 4.0);
+        let (pos, list) = lattice::square(12, l, r.re_lap);
+        let n = number_density(&pos, &list, k, r.re);
+        let f = asymmetry(&pos, &list, k, r.re, r.n0);
+        for method in [SurfaceDetection::Vector, SurfaceDetection::VectorAndDensity] {
+            let t = SurfaceTest {
+                method,
+                alpha: 0.9,
+                f0: r.f0,
+                n0: r.n0,
+                beta_low: 0.8,
+                beta_high: 0.97,
+            };
+            for (i, q) in pos.iter().enumerate() {
+                let edge = q[0] < 0.5 * l || q[1] < 0.5 * l || q[0] > 10.5 * l || q[1] > 10.5 * l;
+                let deep = q[0] > 2.5 * l && q[1] > 2.5 * l && q[0] < 8.5 * l && q[1] < 8.5 * l;
+                if edge {
+                    assert!(t.is_surface(n[i], f[i]), "{method:?} edge {q:?}");
+                }
+                if deep {
+                    assert!(!t.is_surface(n[i], f[i]), "{method:?} interior {q:?}");
+                }
+            }
+        }
+        // On the flat top row (not a corner) |F| equals |F|⁰.
+        let top_middle = 11 * 12 + 6;
+        assert!((f[top_middle] - r.f0).abs() < 1e-12);
+    }
+}
