@@ -55,6 +55,7 @@ pub enum SeriesStyle {
     /// Points joined by straight lines, in the given order.
     Line,
     /// One filled circle per point.
+    #[allow(dead_code)] // API for other commands; `plot_run` draws lines only
     Markers,
 }
 
@@ -106,13 +107,25 @@ pub fn line_plot(
     let x_range = linear_range(xs);
     let root = BitMapBackend::new(path, LINE_PLOT_SIZE).into_drawing_area();
     root.fill(&WHITE).map_err(draw_err(path))?;
-    let axes = Axes { title, x_label, y_label, x_range };
+    let axes = Axes {
+        title,
+        x_label,
+        y_label,
+        x_range,
+    };
     if log_y {
         let (lo, hi) = log_range(ys);
-        draw_lines(&root, &axes, (lo..hi).log_scale(), series, &kept, &format_general)
+        draw_lines(
+            &root,
+            &axes,
+            (lo..hi).log_scale(),
+            series,
+            &kept,
+            &format_general,
+        )
     } else {
         let (lo, hi) = linear_range(ys);
-        let fmt = tick_formatter(lo, hi);
+        let fmt = tick_formatter(lo, hi, AXIS_LABELS);
         draw_lines(&root, &axes, lo..hi, series, &kept, &fmt)
     }
     .map_err(draw_err(path))?;
@@ -128,7 +141,8 @@ struct Axes<'a> {
 }
 
 type Root<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
-type DrawResult<'a> = Result<(), DrawingAreaErrorKind<<BitMapBackend<'a> as DrawingBackend>::ErrorType>>;
+type DrawResult<'a> =
+    Result<(), DrawingAreaErrorKind<<BitMapBackend<'a> as DrawingBackend>::ErrorType>>;
 
 /// Draws the axes, the series and the legend of a line plot; generic over
 /// the y axis so linear and logarithmic axes share the code.
@@ -151,13 +165,15 @@ where
         .x_label_area_size(60)
         .y_label_area_size(110)
         .build_cartesian_2d(x0..x1, y_spec)?;
-    let x_fmt = tick_formatter(x0, x1);
+    let x_fmt = tick_formatter(x0, x1, AXIS_LABELS);
     chart
         .configure_mesh()
         .x_desc(axes.x_label)
         .y_desc(axes.y_label)
         .label_style((FONT_FAMILY, LABEL_PX))
         .axis_desc_style((FONT_FAMILY, DESC_PX))
+        .x_labels(AXIS_LABELS)
+        .y_labels(AXIS_LABELS)
         .x_label_formatter(&x_fmt)
         .y_label_formatter(y_fmt)
         .light_line_style(BLACK.mix(0.05))
@@ -165,18 +181,17 @@ where
     for (i, (s, pts)) in series.iter().zip(kept).enumerate() {
         let colour = PALETTE[i % PALETTE.len()];
         let anno = match s.style {
-            SeriesStyle::Line => chart.draw_series(LineSeries::new(
-                pts.iter().copied(),
-                colour.stroke_width(2),
-            ))?,
-            SeriesStyle::Markers => chart.draw_series(
-                pts.iter().map(|&p| Circle::new(p, 3, colour.filled())),
-            )?,
+            SeriesStyle::Line => {
+                chart.draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(2)))?
+            }
+            SeriesStyle::Markers => {
+                chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled())))?
+            }
         };
         if !s.label.is_empty() {
-            anno.label(s.label.as_str()).legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3))
-            });
+            let style = s.style;
+            anno.label(s.label.as_str())
+                .legend(move |(x, y)| legend_mark(style, colour, (x, y)));
         }
     }
     if series.iter().any(|s| !s.label.is_empty()) {
@@ -189,6 +204,20 @@ where
             .draw()?;
     }
     Ok(())
+}
+
+/// The legend sample of a series: a short line or one marker.
+fn legend_mark<'b>(
+    style: SeriesStyle,
+    colour: RGBColor,
+    (x, y): (i32, i32),
+) -> DynElement<'static, BitMapBackend<'b>, (i32, i32)> {
+    match style {
+        SeriesStyle::Line => {
+            PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3)).into_dyn()
+        }
+        SeriesStyle::Markers => Circle::new((x + 12, y), 4, colour.filled()).into_dyn(),
+    }
 }
 
 /// The finite points of a series (and only `y > 0` on a log axis).
@@ -233,7 +262,11 @@ fn linear_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
 fn log_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = min_max(values.filter(|v| *v > 0.0)).unwrap_or((0.1, 10.0));
     let (l0, l1) = (lo.log10(), hi.log10());
-    let pad = if l1 - l0 < 1e-9 { 0.5 } else { 0.05 * (l1 - l0) };
+    let pad = if l1 - l0 < 1e-9 {
+        0.5
+    } else {
+        0.05 * (l1 - l0)
+    };
     let (lo, hi) = (10f64.powf(l0 - pad), 10f64.powf(l1 + pad));
     if lo > 0.0 && hi.is_finite() {
         (lo, hi)
@@ -242,11 +275,14 @@ fn log_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     }
 }
 
-/// A tick label formatter for a linear axis over `lo..hi` (about ten ticks):
-/// enough decimals to tell ticks apart, scientific notation for very large
-/// or small magnitudes.
-fn tick_formatter(lo: f64, hi: f64) -> impl Fn(&f64) -> String {
-    let step = (hi - lo).abs() / 10.0;
+/// Default number of tick labels per axis of a line plot.
+const AXIS_LABELS: usize = 11;
+
+/// A tick label formatter for a linear axis over `lo..hi` with at most
+/// `max_points` labels: as many decimals as the tick step needs, and
+/// scientific notation for very large or small magnitudes.
+fn tick_formatter(lo: f64, hi: f64, max_points: usize) -> impl Fn(&f64) -> String {
+    let step = axis_step(lo, hi, max_points).unwrap_or(0.0);
     let mag = lo.abs().max(hi.abs());
     move |v: &f64| format_tick(*v, step, mag)
 }
@@ -332,6 +368,7 @@ struct Field<'a> {
 /// percentile of the finite values, so a few outliers do not wash out the
 /// picture. Values outside the range get the end colours; non-finite values
 /// are drawn magenta.
+#[allow(dead_code)] // API for other commands; `plot_run` uses `draw_field`
 pub fn field_plot(
     path: &Path,
     title: &str,
@@ -404,12 +441,20 @@ impl Markers {
             .map(|(p, v)| (*p, *v))
             .collect();
         let grey: Vec<[f64; 2]> = field.grey.iter().copied().filter(finite).collect();
-        let all: Vec<[f64; 2]> = coloured.iter().map(|c| c.0).chain(grey.iter().copied()).collect();
+        let all: Vec<[f64; 2]> = coloured
+            .iter()
+            .map(|c| c.0)
+            .chain(grey.iter().copied())
+            .collect();
         let spacing = marker_spacing(&all);
         let bounds = padded_bounds(&all, &spacing);
         let (sc, sg) = spacing.split_at(coloured.len());
         Markers {
-            coloured: coloured.iter().zip(sc).map(|(c, s)| (c.0, c.1, *s)).collect(),
+            coloured: coloured
+                .iter()
+                .zip(sc)
+                .map(|(c, s)| (c.0, c.1, *s))
+                .collect(),
             grey: grey.into_iter().zip(sg.iter().copied()).collect(),
             bounds,
         }
@@ -426,7 +471,7 @@ fn padded_bounds(pts: &[[f64; 2]], spacing: &[f64]) -> (f64, f64, f64, f64) {
     let largest = spacing.iter().copied().fold(0.0, f64::max);
     let extent = (x1 - x0).max(y1 - y0);
     let mut pad = 0.02 * extent + largest;
-    if !(pad > 0.0) {
+    if pad.is_nan() || pad <= 0.0 {
         pad = if x0 == 0.0 { 0.5 } else { 0.1 * x0.abs() };
     }
     (x0 - pad, x1 + pad, y0 - pad, y1 + pad)
@@ -477,7 +522,10 @@ fn draw_particles<'a>(
     layout: &FieldLayout,
     markers: &Markers,
     vrange: (f64, f64),
-) -> Result<(i32, i32, u32, u32), DrawingAreaErrorKind<<BitMapBackend<'a> as DrawingBackend>::ErrorType>> {
+) -> Result<
+    (i32, i32, u32, u32),
+    DrawingAreaErrorKind<<BitMapBackend<'a> as DrawingBackend>::ErrorType>,
+> {
     let area = root.clone().shrink((0, FIELD_TOP), layout.chart);
     let build = |xr: (f64, f64), yr: (f64, f64)| {
         ChartBuilder::on(&area)
@@ -489,15 +537,21 @@ fn draw_particles<'a>(
             .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
     };
     // A first build only measures the plotting area.
-    let dims = build((0.0, 1.0), (0.0, 1.0))?.plotting_area().dim_in_pixel();
+    let dims = build((0.0, 1.0), (0.0, 1.0))?
+        .plotting_area()
+        .dim_in_pixel();
     let (xr, yr) = layout.ranges(dims);
     let mut chart = build(xr, yr)?;
-    let (x_fmt, y_fmt) = (tick_formatter(xr.0, xr.1), tick_formatter(yr.0, yr.1));
+    let (nx, ny) = ((dims.0 / 90).max(2) as usize, (dims.1 / 45).max(2) as usize);
+    let (x_fmt, y_fmt) = (
+        tick_formatter(xr.0, xr.1, nx),
+        tick_formatter(yr.0, yr.1, ny),
+    );
     chart
         .configure_mesh()
         .disable_mesh()
-        .x_labels((dims.0 / 90).max(2) as usize)
-        .y_labels((dims.1 / 45).max(2) as usize)
+        .x_labels(nx)
+        .y_labels(ny)
         .x_desc("x [m]")
         .y_desc("y [m]")
         .label_style((FONT_FAMILY, LABEL_PX))
@@ -506,7 +560,11 @@ fn draw_particles<'a>(
         .y_label_formatter(&y_fmt)
         .draw()?;
     let px_per_unit = f64::from(dims.0.max(1)) / (xr.1 - xr.0);
-    let grey: Vec<Marker> = markers.grey.iter().map(|(p, s)| (*p, 0.5 * s, GREY)).collect();
+    let grey: Vec<Marker> = markers
+        .grey
+        .iter()
+        .map(|(p, s)| (*p, 0.5 * s, GREY))
+        .collect();
     draw_markers(&mut chart, &grey, px_per_unit)?;
     let coloured: Vec<Marker> = markers
         .coloured
@@ -528,7 +586,11 @@ const SQUARE_BELOW_PX: f64 = 8.0;
 
 /// Draws markers as squares one size wide when they are small on screen (so
 /// a dense field tiles without gaps) and as circles otherwise.
-fn draw_markers<'b>(chart: &mut FieldChart<'_, 'b>, items: &[Marker], px_per_unit: f64) -> DrawResult<'b> {
+fn draw_markers<'b>(
+    chart: &mut FieldChart<'_, 'b>,
+    items: &[Marker],
+    px_per_unit: f64,
+) -> DrawResult<'b> {
     if items.is_empty() {
         return Ok(());
     }
@@ -562,9 +624,15 @@ fn draw_colour_bar<'a>(
     for row in 0..h {
         let v = hi - (hi - lo) * f64::from(row) / f64::from(h - 1);
         let colour = value_colour(v, (lo, hi));
-        root.draw(&Rectangle::new([(x0, py + row), (x1, py + row + 1)], colour.filled()))?;
+        root.draw(&Rectangle::new(
+            [(x0, py + row), (x1, py + row + 1)],
+            colour.filled(),
+        ))?;
     }
-    root.draw(&Rectangle::new([(x0, py), (x1, py + h)], BLACK.stroke_width(1)))?;
+    root.draw(&Rectangle::new(
+        [(x0, py), (x1, py + h)],
+        BLACK.stroke_width(1),
+    ))?;
     let style = TextStyle::from((FONT_FAMILY, LABEL_PX).into_font())
         .pos(Pos::new(HPos::Left, VPos::Center));
     let (ticks, step) = nice_ticks(lo, hi, 6);
@@ -581,23 +649,58 @@ fn draw_colour_bar<'a>(
     root.draw_text(label, &desc, (label_x, py + h / 2))
 }
 
-/// About `target` round tick values (multiples of 1, 2 or 5 times a power
-/// of ten) in `lo..=hi`, and their spacing.
-fn nice_ticks(lo: f64, hi: f64, target: usize) -> (Vec<f64>, f64) {
-    let raw = (hi - lo) / target.max(1) as f64;
-    if !(raw > 0.0 && raw.is_finite()) {
+/// The round tick values plotters puts on a linear axis over `lo..hi` with
+/// at most `max_points` labels, and their spacing (0 if degenerate).
+fn nice_ticks(lo: f64, hi: f64, max_points: usize) -> (Vec<f64>, f64) {
+    let Some(step) = axis_step(lo, hi, max_points) else {
         return (vec![lo], 0.0);
-    }
-    let pow = 10f64.powf(raw.log10().floor());
-    let step = [1.0, 2.0, 5.0, 10.0]
-        .iter()
-        .map(|m| m * pow)
-        .find(|s| *s >= raw)
-        .unwrap_or(10.0 * pow);
+    };
     let first = (lo / step).ceil() as i64;
     let last = (hi / step).floor() as i64;
     let ticks = (first..=last).map(|k| k as f64 * step).collect();
     (ticks, step)
+}
+
+/// The smallest step of the form 1, 2 or 5 times a power of ten that puts
+/// at most `max_points` ticks in `lo..=hi` (as plotters chooses them).
+fn axis_step(lo: f64, hi: f64, max_points: usize) -> Option<f64> {
+    let raw = (hi - lo) / max_points.max(1) as f64;
+    if !(raw > 0.0 && raw.is_finite()) {
+        return None;
+    }
+    let count = |s: f64| (hi / s).floor() - (lo / s).ceil() + 1.0;
+    let mut step = nice_at_least(raw);
+    for _ in 0..3 {
+        let smaller = nice_below(step);
+        if count(smaller) > max_points as f64 {
+            break;
+        }
+        step = smaller;
+    }
+    Some(step)
+}
+
+/// The smallest 1, 2 or 5 times a power of ten that is at least `raw`.
+fn nice_at_least(raw: f64) -> f64 {
+    let pow = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * pow)
+        .find(|s| *s >= raw * (1.0 - 1e-9))
+        .unwrap_or(10.0 * pow)
+}
+
+/// The next smaller 1, 2 or 5 times a power of ten below a nice `step`.
+fn nice_below(step: f64) -> f64 {
+    let pow = 10f64.powf(step.log10().floor());
+    let m = (step / pow).round();
+    if m >= 5.0 {
+        2.0 * pow
+    } else if m >= 2.0 {
+        pow
+    } else {
+        0.5 * pow
+    }
 }
 
 /// The colour range: `range` if given (swapped if reversed), else the 0.5th
@@ -832,7 +935,7 @@ fn plot_timeseries(
     for (col, name) in header.iter().enumerate().filter(|(c, _)| *c != t_col) {
         let points = rows.iter().map(|r| (r[t_col], r[col])).collect();
         let series = [Series {
-            label: name.clone(),
+            label: String::new(), // the title and y label name the column
             points,
             style: SeriesStyle::Line,
         }];
@@ -923,6 +1026,14 @@ mod tests {
     use super::*;
     use mrmps::io::{write_vtu, ArrayData, CsvWriter, PointArray};
 
+    /// Removes a test's output unless `MRMPS_KEEP_TEST_PLOTS` is set (to
+    /// look at the pictures).
+    fn clean_up(dir: &Path) {
+        if std::env::var_os("MRMPS_KEEP_TEST_PLOTS").is_none() {
+            let _ = fs::remove_dir_all(dir);
+        }
+    }
+
     fn temp_dir(name: &str) -> PathBuf {
         let dir = std::env::temp_dir().join(format!("mrmps-plot-{}-{name}", std::process::id()));
         let _ = fs::remove_dir_all(&dir);
@@ -932,7 +1043,12 @@ mod tests {
 
     fn assert_png(path: &Path, min_bytes: u64) {
         let meta = fs::metadata(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        assert!(meta.len() > min_bytes, "{} is only {} bytes", path.display(), meta.len());
+        assert!(
+            meta.len() > min_bytes,
+            "{} is only {} bytes",
+            path.display(),
+            meta.len()
+        );
         let head = fs::read(path).expect("read png");
         assert_eq!(&head[1..4], b"PNG");
     }
@@ -956,7 +1072,11 @@ mod tests {
             let k = if layer == 0 { 1 } else { 2 };
             let mut push = |x: f64, y: f64| {
                 pos.push([x, y]);
-                p.push(if k == 1 { 1000.0 * 9.81 * (h - y).max(0.0) } else { 0.0 });
+                p.push(if k == 1 {
+                    1000.0 * 9.81 * (h - y).max(0.0)
+                } else {
+                    0.0
+                });
                 kind.push(k);
             };
             let nxw = ((w + 2.0 * d) / l0).round() as usize;
@@ -979,13 +1099,21 @@ mod tests {
             .map(|i| (i as f64 * 0.01, (-(i as f64) * 0.05).exp()))
             .collect();
         let series = vec![
-            Series { label: "decay".into(), points: decay, style: SeriesStyle::Line },
+            Series {
+                label: "decay".into(),
+                points: decay,
+                style: SeriesStyle::Line,
+            },
             Series {
                 label: "with zeros, NaN".into(),
                 points: vec![(0.0, 0.0), (0.5, -1.0), (1.0, 0.3), (1.5, f64::NAN)],
                 style: SeriesStyle::Markers,
             },
-            Series { label: "empty".into(), points: vec![], style: SeriesStyle::Line },
+            Series {
+                label: "empty".into(),
+                points: vec![],
+                style: SeriesStyle::Line,
+            },
         ];
         let lin = dir.join("lin.png");
         line_plot(&lin, "Linear", "t [s]", "value", &series, false).expect("lin");
@@ -1004,6 +1132,7 @@ mod tests {
         let e = dir.join("empty.png");
         line_plot(&e, "Empty", "x", "y", &[], false).expect("empty");
         assert_png(&e, 5_000);
+        clean_up(&dir);
     }
 
     #[test]
@@ -1016,7 +1145,9 @@ mod tests {
         let one = dir.join("one.png");
         field_plot(&one, "One", &[[1.0, 1.0]], &[3.0], "v", Some((3.0, 3.0))).expect("one");
         assert_png(&one, 5_000);
-        let tall: Vec<[f64; 2]> = (0..200).map(|i| [(i % 5) as f64 * 0.05, (i / 5) as f64 * 0.05]).collect();
+        let tall: Vec<[f64; 2]> = (0..200)
+            .map(|i| [(i % 5) as f64 * 0.05, (i / 5) as f64 * 0.05])
+            .collect();
         let tv: Vec<f64> = tall.iter().map(|p| p[1] * 1e-6).collect();
         let t = dir.join("tall.png");
         field_plot(&t, "Tall coarse column", &tall, &tv, "small value", None).expect("tall");
@@ -1024,6 +1155,7 @@ mod tests {
         let none = dir.join("none.png");
         field_plot(&none, "None", &[], &[], "v", None).expect("none");
         assert!(field_plot(&none, "Bad", &[[0.0, 0.0]], &[], "v", None).is_err());
+        clean_up(&dir);
     }
 
     #[test]
@@ -1036,14 +1168,25 @@ mod tests {
         let mut csv = CsvWriter::create(&dir.join("timeseries.csv"), &cols).expect("csv");
         for i in 0..100 {
             let t = i as f64 * 0.01;
-            csv.write_row(&[t, 1e-4 * (1.0 + t), (t * 3.0).sin().abs() * 10.0, 0.6 - 0.3 * t])
-                .expect("row");
+            csv.write_row(&[
+                t,
+                1e-4 * (1.0 + t),
+                (t * 3.0).sin().abs() * 10.0,
+                0.6 - 0.3 * t,
+            ])
+            .expect("row");
         }
         let (pos, p, kind) = dam_break(50, 100, 0.006);
         fs::create_dir_all(dir.join("frames")).expect("frames dir");
         let arrays = [
-            PointArray { name: "pressure", data: ArrayData::F64(&p) },
-            PointArray { name: "kind", data: ArrayData::U8(&kind) },
+            PointArray {
+                name: "pressure",
+                data: ArrayData::F64(&p),
+            },
+            PointArray {
+                name: "kind",
+                data: ArrayData::U8(&kind),
+            },
         ];
         write_vtu(&dir.join("frames/f_000001.vtu"), &pos, &arrays).expect("vtu");
         let mut pvd = PvdSeries::new(&dir.join("frames.pvd"));
@@ -1051,16 +1194,27 @@ mod tests {
         let written = plot_run(&dir).expect("plot_run");
         let names: Vec<String> = written
             .iter()
-            .map(|p| p.file_name().unwrap_or_default().to_string_lossy().into_owned())
+            .map(|p| {
+                p.file_name()
+                    .unwrap_or_default()
+                    .to_string_lossy()
+                    .into_owned()
+            })
             .collect();
         assert_eq!(
             names,
-            ["dt.png", "kinetic_energy.png", "probe_gauge_h1.png", "pressure_field.png"]
+            [
+                "dt.png",
+                "kinetic_energy.png",
+                "probe_gauge_h1.png",
+                "pressure_field.png"
+            ]
         );
         for w in &written {
             assert!(w.starts_with(dir.join("plots")));
             assert_png(w, 10_000);
         }
+        clean_up(&dir);
     }
 
     #[test]
@@ -1071,6 +1225,7 @@ mod tests {
         fs::write(dir.join("timeseries.csv"), "t,dt\n0,1\n").expect("csv");
         let err = plot_run(&dir).expect_err("no pvd");
         assert!(err.ends_with("frames.pvd: no such file"), "{err}");
+        clean_up(&dir);
     }
 
     #[test]
@@ -1081,12 +1236,17 @@ mod tests {
         assert_eq!(format_tick(25000.0, 5000.0, 1e5), "2.5e4");
         assert_eq!(format_general(&0.000_012_5), "1.25e-5");
         assert_eq!(format_general(&0.99), "0.99");
-        let (ticks, step) = nice_ticks(0.0, 1.0, 5);
+        let (ticks, step) = nice_ticks(0.0, 1.0, 6);
         assert_eq!(step, 0.2);
         assert_eq!(ticks.len(), 6);
+        assert_eq!(axis_step(0.0, 1.0, 11), Some(0.1));
+        assert_eq!(axis_step(0.0, 0.35, 3), Some(0.2));
+        assert_eq!(axis_step(0.0, 0.99, 2), Some(0.5));
         assert_eq!(linear_range(std::iter::empty()), (-0.05, 1.05));
         assert_eq!(file_safe("a b/c"), "a_b_c");
-        let grid: Vec<[f64; 2]> = (0..100).map(|i| [(i % 10) as f64 * 0.1, (i / 10) as f64 * 0.1]).collect();
+        let grid: Vec<[f64; 2]> = (0..100)
+            .map(|i| [(i % 10) as f64 * 0.1, (i / 10) as f64 * 0.1])
+            .collect();
         let s = marker_spacing(&grid);
         assert!(s.iter().all(|d| (d - 0.1).abs() < 1e-9), "{s:?}");
     }

@@ -91,7 +91,8 @@ impl Default for Collision {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PairStabilizer {
-    /// Dimensionless strength c_s; 0 turns it off.
+    /// Dimensionless strength c_s; 0 turns it off. 8 is the smallest value of the
+    /// scan 2, 4, 6, 8, 12 that keeps the A1 tank still (docs/STABILITY.md).
     pub strength: f64,
     /// Range in spacings q_c (> √2 so that diagonal neighbours take part).
     pub cutoff: f64,
@@ -100,7 +101,7 @@ pub struct PairStabilizer {
 impl Default for PairStabilizer {
     fn default() -> Self {
         Self {
-            strength: 0.0,
+            strength: 8.0,
             cutoff: 1.8,
         }
     }

@@ -131,7 +131,9 @@ pub fn read_csv(path: &Path) -> io::Result<(Vec<String>, Vec<Vec<f64>>)> {
         None => return Err(invalid_data(path, "no header line")),
     };
     let rows = lines
-        .map(|(n, l)| parse_row(l, header.len()).map_err(|m| invalid_data(path, format!("line {n}: {m}"))))
+        .map(|(n, l)| {
+            parse_row(l, header.len()).map_err(|m| invalid_data(path, format!("line {n}: {m}")))
+        })
         .collect::<io::Result<Vec<_>>>()?;
     Ok((header, rows))
 }
@@ -154,12 +156,7 @@ fn parse_row(line: &str, ncols: usize) -> Result<Vec<f64>, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn temp_file(name: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("mrmps-io-csv-{}", std::process::id()));
-        fs::create_dir_all(&dir).expect("create temp dir");
-        dir.join(name)
-    }
+    use crate::io::test_util::TempDir;
 
     fn cols(names: &[&str]) -> Vec<String> {
         names.iter().map(|s| s.to_string()).collect()
@@ -167,7 +164,8 @@ mod tests {
 
     #[test]
     fn write_read_round_trip() {
-        let path = temp_file("ts.csv");
+        let tmp = TempDir::new("ts.csv");
+        let path = tmp.file("ts.csv");
         let c = cols(&["t", "dt", "kinetic_energy"]);
         let mut w = CsvWriter::create(&path, &c).expect("create");
         let rows = vec![
@@ -186,7 +184,8 @@ mod tests {
 
     #[test]
     fn append_checks_header_and_cuts_partial_line() {
-        let path = temp_file("app.csv");
+        let tmp = TempDir::new("app.csv");
+        let path = tmp.file("app.csv");
         let c = cols(&["t", "p"]);
         let mut w = CsvWriter::create(&path, &c).expect("create");
         w.write_row(&[0.0, 1.0]).expect("row");
@@ -203,7 +202,8 @@ mod tests {
 
     #[test]
     fn bad_input() {
-        let path = temp_file("bad.csv");
+        let tmp = TempDir::new("bad.csv");
+        let path = tmp.file("bad.csv");
         assert!(CsvWriter::create(&path, &cols(&["a,b"])).is_err());
         fs::write(&path, "t,x\n1,2\n3,oops\n").expect("write");
         let err = read_csv(&path).expect_err("bad number");

@@ -116,16 +116,12 @@ fn parse_frames(text: &str) -> Result<Vec<(f64, String)>, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn temp_file(name: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("mrmps-io-pvd-{}", std::process::id()));
-        fs::create_dir_all(&dir).expect("create temp dir");
-        dir.join(name)
-    }
+    use crate::io::test_util::TempDir;
 
     #[test]
     fn push_and_read_back() {
-        let path = temp_file("frames.pvd");
+        let tmp = TempDir::new("frames.pvd");
+        let path = tmp.file("frames.pvd");
         let mut s = PvdSeries::new(&path);
         s.push(0.0, "frames/f_000000.vtu").expect("push");
         s.push(0.1, "frames/f_000001.vtu").expect("push");
@@ -135,12 +131,14 @@ mod tests {
         assert_eq!(back, s);
         assert_eq!(back.frames()[2], (1.0 / 3.0, "frames/a&b.vtu".to_string()));
         let text = fs::read_to_string(&path).expect("text");
-        assert!(text.contains(r#"<DataSet timestep="0.1" group="" part="0" file="frames/f_000001.vtu"/>"#));
+        assert!(text
+            .contains(r#"<DataSet timestep="0.1" group="" part="0" file="frames/f_000001.vtu"/>"#));
     }
 
     #[test]
     fn resume_truncates_and_appends() {
-        let path = temp_file("resume.pvd");
+        let tmp = TempDir::new("resume.pvd");
+        let path = tmp.file("resume.pvd");
         let mut s = PvdSeries::new(&path);
         for i in 0..5 {
             s.push(i as f64 * 0.5, &format!("f{i}.vtu")).expect("push");
@@ -155,10 +153,12 @@ mod tests {
 
     #[test]
     fn missing_and_bad_files() {
-        let missing = temp_file("nope.pvd");
+        let tmp_missing = TempDir::new("nope.pvd");
+        let missing = tmp_missing.file("nope.pvd");
         let err = PvdSeries::from_existing(&missing).expect_err("missing");
         assert_eq!(err.kind(), io::ErrorKind::NotFound);
-        let bad = temp_file("bad.pvd");
+        let tmp_bad = TempDir::new("bad.pvd");
+        let bad = tmp_bad.file("bad.pvd");
         fs::write(&bad, r#"<DataSet timestep="x" file="a.vtu"/>"#).expect("write");
         let err = PvdSeries::from_existing(&bad).expect_err("bad");
         assert_eq!(err.kind(), io::ErrorKind::InvalidData);

@@ -161,7 +161,9 @@ fn write_cells<W: Write>(out: &mut W, n: usize) -> io::Result<()> {
     writeln!(out, "      <Cells>")?;
     write_array(out, "Int64", "connectivity", 1, |w| ids(w, 0))?;
     write_array(out, "Int64", "offsets", 1, |w| ids(w, 1))?;
-    write_array(out, "UInt8", "types", 1, |w| w.write_all(&vec![VTK_VERTEX; n]))?;
+    write_array(out, "UInt8", "types", 1, |w| {
+        w.write_all(&vec![VTK_VERTEX; n])
+    })?;
     writeln!(out, "      </Cells>")
 }
 
@@ -174,9 +176,8 @@ where
 {
     let mut counter = ByteCounter(0);
     data(&mut counter)?;
-    let nbytes = u32::try_from(counter.0).map_err(|_| {
-        io::Error::new(io::ErrorKind::InvalidInput, "vtu: array larger than 4 GiB")
-    })?;
+    let nbytes = u32::try_from(counter.0)
+        .map_err(|_| io::Error::new(io::ErrorKind::InvalidInput, "vtu: array larger than 4 GiB"))?;
     write!(
         out,
         r#"        <DataArray type="{ty}" Name="{}" NumberOfComponents="{ncomp}" format="binary">"#,
@@ -292,10 +293,13 @@ fn decode_array(raw: &RawArray) -> Result<OwnedArray, String> {
     let values = bytes_to_f64(&ty, &bytes)?;
     match ncomp {
         1 => Ok(OwnedArray::F64(values)),
-        2 | 3 if values.len() % ncomp == 0 => Ok(OwnedArray::Vec2(
+        2 | 3 if values.len().is_multiple_of(ncomp) => Ok(OwnedArray::Vec2(
             values.chunks_exact(ncomp).map(|c| [c[0], c[1]]).collect(),
         )),
-        _ => Err(format!("unsupported {ncomp}-component array of {} values", values.len())),
+        _ => Err(format!(
+            "unsupported {ncomp}-component array of {} values",
+            values.len()
+        )),
     }
 }
 
@@ -321,7 +325,7 @@ fn decode_payload(body: &str) -> Result<Vec<u8>, String> {
 
 fn bytes_to_f64(ty: &str, b: &[u8]) -> Result<Vec<f64>, String> {
     fn conv<const N: usize>(b: &[u8], f: impl Fn([u8; N]) -> f64) -> Result<Vec<f64>, String> {
-        if b.len() % N != 0 {
+        if !b.len().is_multiple_of(N) {
             return Err(format!("{} bytes is not a multiple of {N}", b.len()));
         }
         Ok(b.chunks_exact(N)
@@ -344,25 +348,29 @@ fn bytes_to_f64(ty: &str, b: &[u8]) -> Result<Vec<f64>, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::path::PathBuf;
-
-    fn temp_file(name: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("mrmps-io-vtu-{}", std::process::id()));
-        fs::create_dir_all(&dir).expect("create temp dir");
-        dir.join(name)
-    }
+    use crate::io::test_util::TempDir;
 
     #[test]
     fn round_trip() {
-        let path = temp_file("rt.vtu");
+        let tmp = TempDir::new("rt.vtu");
+        let path = tmp.file("rt.vtu");
         let pos = vec![[0.0, 1.0], [0.5, -2.25], [1e-300, 3.0e8]];
         let p = vec![1.5, -0.0, f64::MAX];
         let v = vec![[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]];
         let kind = vec![0u8, 1, 2];
         let arrays = [
-            PointArray { name: "pressure", data: ArrayData::F64(&p) },
-            PointArray { name: "velocity", data: ArrayData::Vec2(&v) },
-            PointArray { name: "kind", data: ArrayData::U8(&kind) },
+            PointArray {
+                name: "pressure",
+                data: ArrayData::F64(&p),
+            },
+            PointArray {
+                name: "velocity",
+                data: ArrayData::Vec2(&v),
+            },
+            PointArray {
+                name: "kind",
+                data: ArrayData::U8(&kind),
+            },
         ];
         write_vtu(&path, &pos, &arrays).expect("write");
         assert!(!path.with_extension("vtu.tmp").exists());
@@ -379,9 +387,17 @@ mod tests {
 
     #[test]
     fn empty_grid_round_trips() {
-        let path = temp_file("empty.vtu");
-        write_vtu(&path, &[], &[PointArray { name: "p", data: ArrayData::F64(&[]) }])
-            .expect("write");
+        let tmp = TempDir::new("empty.vtu");
+        let path = tmp.file("empty.vtu");
+        write_vtu(
+            &path,
+            &[],
+            &[PointArray {
+                name: "p",
+                data: ArrayData::F64(&[]),
+            }],
+        )
+        .expect("write");
         let back = read_vtu(&path).expect("read");
         assert!(back.positions.is_empty());
         assert_eq!(back.array("p"), Some(&OwnedArray::F64(vec![])));
@@ -389,11 +405,15 @@ mod tests {
 
     #[test]
     fn length_mismatch_names_array() {
-        let path = temp_file("bad.vtu");
+        let tmp = TempDir::new("bad.vtu");
+        let path = tmp.file("bad.vtu");
         let err = write_vtu(
             &path,
             &[[0.0, 0.0]],
-            &[PointArray { name: "density", data: ArrayData::F64(&[1.0, 2.0]) }],
+            &[PointArray {
+                name: "density",
+                data: ArrayData::F64(&[1.0, 2.0]),
+            }],
         )
         .expect_err("must fail");
         assert_eq!(err.kind(), io::ErrorKind::InvalidInput);
@@ -404,9 +424,17 @@ mod tests {
     #[test]
     fn header_counts_bytes() {
         // Decode the first array by hand: 4-byte header = 8 bytes of data.
-        let path = temp_file("hdr.vtu");
-        write_vtu(&path, &[[1.0, 2.0]], &[PointArray { name: "a", data: ArrayData::F64(&[7.0]) }])
-            .expect("write");
+        let tmp = TempDir::new("hdr.vtu");
+        let path = tmp.file("hdr.vtu");
+        write_vtu(
+            &path,
+            &[[1.0, 2.0]],
+            &[PointArray {
+                name: "a",
+                data: ArrayData::F64(&[7.0]),
+            }],
+        )
+        .expect("write");
         let text = fs::read_to_string(&path).expect("text");
         let raw = data_arrays(&text).next().expect("array");
         let bytes = STANDARD.decode(raw.body.trim()).expect("base64");
