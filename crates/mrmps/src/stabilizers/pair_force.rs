@@ -5,11 +5,16 @@
 //! has negative shear stiffness: rows slide sideways with alternating sign and the
 //! mode grows at a rate √(c g / L), which is the still-tank blow-up of METHOD.md §2b.
 //! This force, in the spirit of the space-potential particle of Tsukamoto et al.
-//! (2016), is repulsive closer than one spacing and attractive between one and
-//! q_c spacings, so it vanishes on the lattice and gives it positive stiffness:
+//! (2016), is zero at every distance a square lattice has inside its range (1 and
+//! √2 spacings) and decreases through each of those zeros, so that
+//! - a perfect lattice feels no force at all, also at a free surface, a wall or a
+//!   corner (each pair force is zero by itself, not only their sum);
+//! - every pair of the lattice is a spring of positive stiffness, and the
+//!   lattice's dynamical matrix is positive for every wave vector.
 //!
-//! a_i = c_s |g| (d/n⁰) Σ_j φ(r_ij / L_ij) (r_i − r_j)/|r_i − r_j|,
-//! φ(q) = (1 − q)(q_c − q) for q < q_c, else 0, with L_ij = (L_i + L_j)/2.
+//! a_i = c_s |g| (d/n⁰) Σ_j φ(r_ij / L_ij) (r_i − r_j)/|r_i − r_j|, L_ij = (L_i + L_j)/2,
+//! φ(q) = (1 − q)(q_a − q)(√2 − q)(q_c − q)² / [(q_a − 1)(√2 − 1)(q_c − 1)²] for q < q_c,
+//! with q_a = (1 + √2)/2, normalised so that −φ'(1) = 1.
 
 use crate::neighbors::NeighborList;
 use crate::operators::{offset, DIM};
@@ -17,14 +22,15 @@ use crate::particles::Kind;
 use crate::params::PairStabilizer;
 use rayon::prelude::*;
 
-/// Shape φ(q) of the pair force.
+/// Shape φ(q) of the pair force (positive: repulsive).
 #[inline]
 pub fn shape(q: f64, cutoff: f64) -> f64 {
-    if q < cutoff {
-        (1.0 - q) * (cutoff - q)
-    } else {
-        0.0
+    if q >= cutoff {
+        return 0.0;
     }
+    let (qa, s2) = (0.5 * (1.0 + std::f64::consts::SQRT_2), std::f64::consts::SQRT_2);
+    let norm = (qa - 1.0) * (s2 - 1.0) * (cutoff - 1.0) * (cutoff - 1.0);
+    (1.0 - q) * (qa - q) * (s2 - q) * (cutoff - q) * (cutoff - q) / norm
 }
 
 /// Acceleration of every fluid particle from the pair force (zero for walls).
@@ -82,6 +88,29 @@ mod tests {
         pos[centre][1] -= 0.05 * l;
         let a = pair_stabilizer_acceleration(&pos, &kind, &spacing, &list, &s, 9.81, 5.0);
         assert!(a[centre][0] < 0.0 && a[centre][1] > 0.0, "{:?}", a[centre]);
+    }
+
+    #[test]
+    fn shape_is_zero_at_lattice_distances_and_decreasing_there() {
+        for q in [1.0, std::f64::consts::SQRT_2] {
+            assert!(shape(q, 1.8).abs() < 1e-12);
+            assert!(shape(q - 1e-3, 1.8) > 0.0 && shape(q + 1e-3, 1.8) < 0.0);
+        }
+        assert!((shape(1.0 - 1e-6, 1.8) - 1e-6).abs() < 1e-9);
+        assert_eq!(shape(1.9, 1.8), 0.0);
+        assert!(shape(0.5, 1.8) > 0.0);
+    }
+
+    #[test]
+    fn no_force_at_the_surface_or_corner_of_a_lattice_block() {
+        let l = 0.1;
+        let (pos, list) = lattice::square(6, l, 0.4);
+        let n = pos.len();
+        let s = PairStabilizer { strength: 8.0, cutoff: 1.8 };
+        let a = pair_stabilizer_acceleration(&pos, &vec![Kind::Fluid; n], &vec![l; n], &list, &s, 9.81, 5.0);
+        for v in a {
+            assert!(v[0].abs() < 1e-12 && v[1].abs() < 1e-12, "{v:?}");
+        }
     }
 
     #[test]

@@ -1,0 +1,94 @@
+//! Coarse A1 (H/d = 25) through the command line, to 5 s: the checks of the
+//! hydrostatic case at looser, stated tolerances (docs/VALIDATION.md).
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn case_path(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../cases").join(name)
+}
+
+fn out_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("mrmps-test-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+#[test]
+fn coarse_still_tank_stays_still_and_hydrostatic() {
+    let out = out_dir("a1-coarse");
+    let status = Command::new(env!("CARGO_BIN_EXE_mrmps"))
+        .args(["run", case_path("hydrostatic_a1.toml").to_str().unwrap()])
+        .args(["--spacing-scale", "4", "--quiet", "--out", out.to_str().unwrap()])
+        .status()
+        .expect("run mrmps");
+    assert!(status.success(), "mrmps run failed: {status:?}");
+
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["status"], "completed");
+    assert!((summary["simulated_time"].as_f64().unwrap() - 5.0).abs() < 0.01);
+    assert_eq!(summary["particles"]["fluid"], 625);
+    let h = &summary["hydrostatic"];
+    let slope = h["slope_ratio"].as_f64().unwrap();
+    let binned = h["binned_error"].as_f64().unwrap();
+    let rms = h["rms_velocity"].as_f64().unwrap();
+    // Stated tolerances at H/d = 25 (measured: slope 0.32 %, binned 0.42 %,
+    // RMS 2.5e-4 m/s): slope and binned pressure within 1 % of ρg and ρgh,
+    // RMS velocity under 0.002 m/s (the fine-case gate is 0.005 m/s), no
+    // interior particle flagged as surface.
+    assert!((slope - 1.0).abs() < 0.01, "slope ratio {slope}");
+    assert!(binned < 0.01, "binned error {binned}");
+    assert!(rms < 0.002, "rms velocity {rms} m/s");
+    assert_eq!(h["deep_surface_particles"], 0);
+
+    // Kinetic energy does not grow over the last second: the mean over
+    // [4.5, 5] is not above the mean over [3.5, 4] by more than 20 %.
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(&header[..3], &["t", "dt", "kinetic_energy"]);
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let mean_ke = |a: f64, b: f64| {
+        let v: Vec<f64> = rows.iter().filter(|r| r[0] >= a && r[0] < b).map(|r| r[2]).collect();
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    let (early, late) = (mean_ke(3.5, 4.0), mean_ke(4.5, 5.01));
+    assert!(late <= 1.2 * early, "kinetic energy grew: {early} -> {late}");
+    // The probe at y = 0.1 m reads ρ g (h − y) within 3 %.
+    let col = header.iter().position(|c| *c == "p_y0.1").unwrap();
+    let p = rows.last().unwrap()[col];
+    let expected = 1000.0 * 9.81 * (h["surface_height"].as_f64().unwrap() - 0.1);
+    assert!((p - expected).abs() < 0.03 * expected, "probe {p} vs {expected}");
+    // Frames and their series exist.
+    assert!(out.join("frames.pvd").exists());
+    assert!(out.join("frames/frame_00000.vtu").exists());
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn unknown_key_is_a_clear_error_with_exit_code_2() {
+    let out = out_dir("bad-key");
+    let o = Command::new(env!("CARGO_BIN_EXE_mrmps"))
+        .args(["run", case_path("hydrostatic_a1.toml").to_str().unwrap()])
+        .args(["--set", "solver.gamam=0.1", "--quiet", "--out", out.to_str().unwrap()])
+        .output()
+        .expect("run mrmps");
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("hydrostatic_a1.toml") && err.contains("gamam"), "{err}");
+}
+
+#[test]
+fn non_positive_spacing_is_rejected() {
+    let out = out_dir("bad-spacing");
+    let o = Command::new(env!("CARGO_BIN_EXE_mrmps"))
+        .args(["run", case_path("hydrostatic_a1.toml").to_str().unwrap()])
+        .args(["--set", "geometry.spacing=-0.01", "--quiet", "--out", out.to_str().unwrap()])
+        .output()
+        .expect("run mrmps");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("geometry.spacing"));
+}
