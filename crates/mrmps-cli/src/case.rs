@@ -83,7 +83,8 @@ pub struct Case {
 /// Reads a case, applies `--set KEY=VALUE` overrides, then validates.
 pub fn load(path: &Path, overrides: &[String]) -> Result<Case, CaseError> {
     let file = path.display();
-    let text = std::fs::read_to_string(path).map_err(|e| CaseError(format!("{file}: cannot read: {e}")))?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CaseError(format!("{file}: cannot read: {e}")))?;
     let mut value: toml::Table =
         toml::from_str(&text).map_err(|e| CaseError(format!("{file}: not valid TOML: {e}")))?;
     for o in overrides {
@@ -142,10 +143,16 @@ pub fn validate(c: &Case) -> Result<(), String> {
         positive("time.dt_max", dt)?;
     }
     if c.physics.viscosity < 0.0 {
-        return Err(format!("physics.viscosity = {}: must be >= 0", c.physics.viscosity));
+        return Err(format!(
+            "physics.viscosity = {}: must be >= 0",
+            c.physics.viscosity
+        ));
     }
     if !(0.0..=1.0).contains(&c.solver.gamma) {
-        return Err(format!("solver.gamma = {}: must lie in [0, 1]", c.solver.gamma));
+        return Err(format!(
+            "solver.gamma = {}: must lie in [0, 1]",
+            c.solver.gamma
+        ));
     }
     positive("solver.ppe_tolerance", c.solver.ppe_tolerance)?;
     if g.fluid.is_empty() {
@@ -175,8 +182,12 @@ pub fn validate(c: &Case) -> Result<(), String> {
     }
     let mut names = std::collections::HashSet::new();
     for p in &c.probes {
-        if !names.insert(p.name().to_string()) || ["t", "dt", "kinetic_energy"].contains(&p.name()) {
-            return Err(format!("probes: name '{}' is used twice or reserved", p.name()));
+        if !names.insert(p.name().to_string()) || ["t", "dt", "kinetic_energy"].contains(&p.name())
+        {
+            return Err(format!(
+                "probes: name '{}' is used twice or reserved",
+                p.name()
+            ));
         }
     }
     Ok(())
@@ -200,9 +211,19 @@ impl Case {
         let g = &self.geometry;
         let mut p = Particles::default();
         for b in &g.fluid {
-            fill_block(&mut p, &FluidBlock { origin: b.origin, size: b.size }, g.spacing);
+            fill_block(
+                &mut p,
+                &FluidBlock {
+                    origin: b.origin,
+                    size: b.size,
+                },
+                g.spacing,
+            );
         }
-        let tank = Tank { width: g.tank_width, height: g.tank_height };
+        let tank = Tank {
+            width: g.tank_width,
+            height: g.tank_height,
+        };
         add_tank_walls(&mut p, &tank, g.spacing, self.dummy_layers());
         p
     }

@@ -57,7 +57,15 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Run { case, out, end_time, spacing_scale, mut overrides, quiet, plot } => {
+        Command::Run {
+            case,
+            out,
+            end_time,
+            spacing_scale,
+            mut overrides,
+            quiet,
+            plot,
+        } => {
             if let Some(t) = end_time {
                 overrides.push(format!("time.end={t}"));
             }
@@ -88,12 +96,18 @@ fn main() -> ExitCode {
             let code = match run::run(&c, &dir, quiet) {
                 Ok(run::Outcome::Completed) => {
                     if !quiet {
-                        eprintln!("mrmps: completed; summary in {}", dir.join("summary.json").display());
+                        eprintln!(
+                            "mrmps: completed; summary in {}",
+                            dir.join("summary.json").display()
+                        );
                     }
                     ExitCode::SUCCESS
                 }
                 Ok(run::Outcome::Failed(e)) => {
-                    eprintln!("error: run failed: {e}\n(last state written to {})", dir.display());
+                    eprintln!(
+                        "error: run failed: {e}\n(last state written to {})",
+                        dir.display()
+                    );
                     ExitCode::from(3)
                 }
                 Err(e) => {

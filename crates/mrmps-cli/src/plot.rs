@@ -5,7 +5,7 @@
 //! so no system fonts are needed at run time. All errors are `String`s that
 //! name the file concerned.
 
-use mrmps::io::{read_csv, read_vtu, PvdSeries, VtuData};
+use mrmps::io::{read_csv, read_vtu, OwnedArray, PvdSeries, VtuData};
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
@@ -55,7 +55,6 @@ pub enum SeriesStyle {
     /// Points joined by straight lines, in the given order.
     Line,
     /// One filled circle per point.
-    #[allow(dead_code)] // API for other commands; `plot_run` draws lines only
     Markers,
 }
 
@@ -887,7 +886,82 @@ pub fn plot_run(dir: &Path) -> Result<Vec<PathBuf>, String> {
     fs::create_dir_all(&out_dir).map_err(|e| io_message(&out_dir, &e))?;
     let mut written = plot_timeseries(&out_dir, &ts_path, &header, &rows)?;
     written.push(plot_pressure(&out_dir, &frame)?);
+    if let Some(report) = hydrostatic_summary(dir)? {
+        written.push(plot_hydrostatic_profile(&out_dir, &frame, &report)?);
+    }
     Ok(written)
+}
+
+/// (surface height, density, gravity) from summary.json's `hydrostatic` block, if any.
+fn hydrostatic_summary(dir: &Path) -> Result<Option<[f64; 3]>, String> {
+    let path = dir.join("summary.json");
+    let Ok(text) = fs::read_to_string(&path) else {
+        return Ok(None);
+    };
+    let v: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    let h = &v["hydrostatic"];
+    Ok(
+        match (
+            h["surface_height"].as_f64(),
+            h["density"].as_f64(),
+            h["gravity"].as_f64(),
+        ) {
+            (Some(a), Some(b), Some(c)) => Some([a, b, c]),
+            _ => None,
+        },
+    )
+}
+
+/// Fluid pressure against depth h − y, with the analytic line ρ g (h − y).
+fn plot_hydrostatic_profile(
+    out_dir: &Path,
+    frame: &Frame,
+    report: &[f64; 3],
+) -> Result<PathBuf, String> {
+    let [h, rho, g] = *report;
+    let missing = |name: &str| format!("{}: no `{name}` array", frame.path.display());
+    let pressure = frame
+        .data
+        .array("pressure")
+        .and_then(OwnedArray::to_scalars)
+        .ok_or_else(|| missing("pressure"))?;
+    let kind = frame.data.array("kind").and_then(OwnedArray::to_scalars);
+    let points: Vec<(f64, f64)> = frame
+        .data
+        .positions
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| kind.as_ref().is_none_or(|k| k[*i] == 0.0))
+        .map(|(i, q)| (h - q[1], pressure[i]))
+        .collect();
+    let depth = points.iter().map(|p| p.0).fold(0.0, f64::max);
+    let series = [
+        Series {
+            label: "particles".into(),
+            points,
+            style: SeriesStyle::Markers,
+        },
+        Series {
+            label: "ρ g (h − y)".into(),
+            points: vec![(0.0, 0.0), (depth, rho * g * depth)],
+            style: SeriesStyle::Line,
+        },
+    ];
+    let path = out_dir.join("hydrostatic_profile.png");
+    let title = format!(
+        "pressure against depth at t = {:.3} s (h = {h:.4} m)",
+        frame.time
+    );
+    line_plot(
+        &path,
+        &title,
+        "depth h − y [m]",
+        "pressure [Pa]",
+        &series,
+        false,
+    )?;
+    Ok(path)
 }
 
 /// A message naming `path`; "no such file" for a missing file.

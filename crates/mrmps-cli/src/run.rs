@@ -82,7 +82,11 @@ impl Writers {
     }
 
     fn row(&mut self, sim: &Simulation, case: &Case, dt: f64) -> std::io::Result<()> {
-        let mut row = vec![sim.time, dt, sim.particles.kinetic_energy(sim.physics.density)];
+        let mut row = vec![
+            sim.time,
+            dt,
+            sim.particles.kinetic_energy(sim.physics.density),
+        ];
         row.extend(case.probes.iter().map(|p| p.measure(&sim.particles)));
         self.csv.write_row(&row)
     }
@@ -96,12 +100,30 @@ impl Writers {
             &self.dir.join(&name),
             &p.pos,
             &[
-                PointArray { name: "pressure", data: ArrayData::F64(&p.pressure) },
-                PointArray { name: "velocity", data: ArrayData::Vec2(&p.vel) },
-                PointArray { name: "kind", data: ArrayData::U8(&kind) },
-                PointArray { name: "spacing", data: ArrayData::F64(&p.spacing) },
-                PointArray { name: "free_surface", data: ArrayData::U8(&surface) },
-                PointArray { name: "number_density", data: ArrayData::F64(&p.number_density) },
+                PointArray {
+                    name: "pressure",
+                    data: ArrayData::F64(&p.pressure),
+                },
+                PointArray {
+                    name: "velocity",
+                    data: ArrayData::Vec2(&p.vel),
+                },
+                PointArray {
+                    name: "kind",
+                    data: ArrayData::U8(&kind),
+                },
+                PointArray {
+                    name: "spacing",
+                    data: ArrayData::F64(&p.spacing),
+                },
+                PointArray {
+                    name: "free_surface",
+                    data: ArrayData::U8(&surface),
+                },
+                PointArray {
+                    name: "number_density",
+                    data: ArrayData::F64(&p.number_density),
+                },
             ],
         )?;
         self.frame += 1;
@@ -183,7 +205,11 @@ pub fn run(case: &Case, dir: &Path, quiet: bool) -> Result<Outcome, String> {
     let p = &sim.particles;
     let summary = Summary {
         case: case.name.clone(),
-        status: if failure.is_some() { "failed" } else { "completed" },
+        status: if failure.is_some() {
+            "failed"
+        } else {
+            "completed"
+        },
         reason: failure.as_ref().map(|e| e.to_string()),
         particles: Counts {
             fluid: p.count(Kind::Fluid),

@@ -5,7 +5,9 @@ use std::path::PathBuf;
 use std::process::Command;
 
 fn case_path(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../cases").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../cases")
+        .join(name)
 }
 
 fn out_dir(name: &str) -> PathBuf {
@@ -19,7 +21,13 @@ fn coarse_still_tank_stays_still_and_hydrostatic() {
     let out = out_dir("a1-coarse");
     let status = Command::new(env!("CARGO_BIN_EXE_mrmps"))
         .args(["run", case_path("hydrostatic_a1.toml").to_str().unwrap()])
-        .args(["--spacing-scale", "4", "--quiet", "--out", out.to_str().unwrap()])
+        .args([
+            "--spacing-scale",
+            "4",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ])
         .status()
         .expect("run mrmps");
     assert!(status.success(), "mrmps run failed: {status:?}");
@@ -52,16 +60,26 @@ fn coarse_still_tank_stays_still_and_hydrostatic() {
         .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
         .collect();
     let mean_ke = |a: f64, b: f64| {
-        let v: Vec<f64> = rows.iter().filter(|r| r[0] >= a && r[0] < b).map(|r| r[2]).collect();
+        let v: Vec<f64> = rows
+            .iter()
+            .filter(|r| r[0] >= a && r[0] < b)
+            .map(|r| r[2])
+            .collect();
         v.iter().sum::<f64>() / v.len() as f64
     };
     let (early, late) = (mean_ke(3.5, 4.0), mean_ke(4.5, 5.01));
-    assert!(late <= 1.2 * early, "kinetic energy grew: {early} -> {late}");
+    assert!(
+        late <= 1.2 * early,
+        "kinetic energy grew: {early} -> {late}"
+    );
     // The probe at y = 0.1 m reads ρ g (h − y) within 3 %.
     let col = header.iter().position(|c| *c == "p_y0.1").unwrap();
     let p = rows.last().unwrap()[col];
     let expected = 1000.0 * 9.81 * (h["surface_height"].as_f64().unwrap() - 0.1);
-    assert!((p - expected).abs() < 0.03 * expected, "probe {p} vs {expected}");
+    assert!(
+        (p - expected).abs() < 0.03 * expected,
+        "probe {p} vs {expected}"
+    );
     // Frames and their series exist.
     assert!(out.join("frames.pvd").exists());
     assert!(out.join("frames/frame_00000.vtu").exists());
@@ -73,12 +91,21 @@ fn unknown_key_is_a_clear_error_with_exit_code_2() {
     let out = out_dir("bad-key");
     let o = Command::new(env!("CARGO_BIN_EXE_mrmps"))
         .args(["run", case_path("hydrostatic_a1.toml").to_str().unwrap()])
-        .args(["--set", "solver.gamam=0.1", "--quiet", "--out", out.to_str().unwrap()])
+        .args([
+            "--set",
+            "solver.gamam=0.1",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ])
         .output()
         .expect("run mrmps");
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("hydrostatic_a1.toml") && err.contains("gamam"), "{err}");
+    assert!(
+        err.contains("hydrostatic_a1.toml") && err.contains("gamam"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -86,7 +113,13 @@ fn non_positive_spacing_is_rejected() {
     let out = out_dir("bad-spacing");
     let o = Command::new(env!("CARGO_BIN_EXE_mrmps"))
         .args(["run", case_path("hydrostatic_a1.toml").to_str().unwrap()])
-        .args(["--set", "geometry.spacing=-0.01", "--quiet", "--out", out.to_str().unwrap()])
+        .args([
+            "--set",
+            "geometry.spacing=-0.01",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ])
         .output()
         .expect("run mrmps");
     assert_eq!(o.status.code(), Some(2));

@@ -16,10 +16,19 @@ pub struct HydrostaticReport {
     pub deep_surface_particles: usize,
     /// RMS fluid velocity [m/s].
     pub rms_velocity: f64,
+    /// ρ used for the comparison [kg/m³].
+    pub density: f64,
+    /// |g| used for the comparison [m/s²].
+    pub gravity: f64,
 }
 
 /// Measures a hydrostatic state, with `bins` depth bins over the water column.
-pub fn hydrostatic_report(p: &Particles, density: f64, gravity: f64, bins: usize) -> HydrostaticReport {
+pub fn hydrostatic_report(
+    p: &Particles,
+    density: f64,
+    gravity: f64,
+    bins: usize,
+) -> HydrostaticReport {
     let fluid: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).collect();
     let top = fluid
         .iter()
@@ -67,6 +76,8 @@ pub fn hydrostatic_report(p: &Particles, density: f64, gravity: f64, bins: usize
         binned_error,
         deep_surface_particles,
         rms_velocity: p.rms_velocity(),
+        density,
+        gravity,
     }
 }
 
@@ -78,7 +89,14 @@ mod tests {
     #[test]
     fn exact_hydrostatic_field_scores_perfectly() {
         let mut p = Particles::default();
-        fill_block(&mut p, &FluidBlock { origin: [0.0, 0.0], size: [1.0, 1.0] }, 0.05);
+        fill_block(
+            &mut p,
+            &FluidBlock {
+                origin: [0.0, 0.0],
+                size: [1.0, 1.0],
+            },
+            0.05,
+        );
         for i in 0..p.len() {
             p.pressure[i] = 1000.0 * 9.81 * (1.0 - p.pos[i][1]);
         }

@@ -146,8 +146,8 @@ mod tests {
                 .collect();
             let list = build(&pos, radius);
             let reference = brute(&pos, radius);
-            for i in 0..n {
-                assert_eq!(list.of(i), reference[i].as_slice(), "particle {i}");
+            for (i, expected) in reference.iter().enumerate() {
+                assert_eq!(list.of(i), expected.as_slice(), "particle {i}");
             }
         }
     }

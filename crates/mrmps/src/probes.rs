@@ -79,15 +79,33 @@ mod tests {
     #[test]
     fn height_and_pressure_of_a_block() {
         let mut p = Particles::default();
-        fill_block(&mut p, &FluidBlock { origin: [0.0, 0.0], size: [1.0, 0.6] }, 0.05);
+        fill_block(
+            &mut p,
+            &FluidBlock {
+                origin: [0.0, 0.0],
+                size: [1.0, 0.6],
+            },
+            0.05,
+        );
         for i in 0..p.len() {
             p.pressure[i] = 1000.0 * 9.81 * (0.6 - p.pos[i][1]);
         }
-        let h = Probe::Height { name: "h".into(), x: 0.5 };
+        let h = Probe::Height {
+            name: "h".into(),
+            x: 0.5,
+        };
         assert!((h.measure(&p) - 0.6).abs() < 1e-12);
-        let off = Probe::Height { name: "h".into(), x: 2.0 };
+        let off = Probe::Height {
+            name: "h".into(),
+            x: 2.0,
+        };
         assert_eq!(off.measure(&p), 0.0);
-        let pr = Probe::Pressure { name: "p".into(), x: 0.5, y: 0.3, radius: 0.06 };
+        let pr = Probe::Pressure {
+            name: "p".into(),
+            x: 0.5,
+            y: 0.3,
+            radius: 0.06,
+        };
         // Symmetric disc around y = 0.3: the mean equals the centre value.
         assert!((pr.measure(&p) - 1000.0 * 9.81 * 0.3).abs() < 1e-6);
     }

@@ -104,9 +104,8 @@ mod tests {
         // Neighbours within 2.1 L: 4 at L, 4 at √2 L, 4 at 2 L.
         let k = KernelKind::Zhang2012;
         let re = 2.1;
-        let expected = 4.0 * k.weight(1.0, re)
-            + 4.0 * k.weight(2f64.sqrt(), re)
-            + 4.0 * k.weight(2.0, re);
+        let expected =
+            4.0 * k.weight(1.0, re) + 4.0 * k.weight(2f64.sqrt(), re) + 4.0 * k.weight(2.0, re);
         let r = ReferenceValues::from_lattice(k, 1.0, 2.1, 4.0);
         assert!((r.n0 - expected).abs() < 1e-12, "{} vs {}", r.n0, expected);
     }

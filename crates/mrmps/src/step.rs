@@ -11,6 +11,7 @@
 
 use crate::error::SimError;
 use crate::neighbors;
+use crate::operators::laplacian::LaplacianModel;
 use crate::operators::{divergence, laplacian_vector, number_density, pressure_gradient};
 use crate::params::{DummyPressure, Physics, SolverParams, TimeParams};
 use crate::particles::{Kind, Particles};
@@ -91,10 +92,12 @@ impl Simulation {
             .ok_or_else(|| SimError::Setup("no particles".into()))?;
         if particles.spacing.iter().any(|&s| (s - l).abs() > 1e-12 * l) {
             return Err(SimError::Setup(
-                "particles of different sizes need the multi-resolution scheme, not available yet".into(),
+                "particles of different sizes need the multi-resolution scheme, not available yet"
+                    .into(),
             ));
         }
-        let reference = ReferenceValues::from_lattice(solver.kernel, l, solver.re_factor, solver.re_lap_factor);
+        let reference =
+            ReferenceValues::from_lattice(solver.kernel, l, solver.re_factor, solver.re_lap_factor);
         let g = physics.gravity[0].hypot(physics.gravity[1]);
         let fluid_y = particles
             .pos
@@ -102,7 +105,9 @@ impl Simulation {
             .zip(&particles.kind)
             .filter(|(_, k)| **k == Kind::Fluid)
             .map(|(p, _)| p[1]);
-        let (ymin, ymax) = fluid_y.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| (a.min(y), b.max(y)));
+        let (ymin, ymax) = fluid_y.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
+            (a.min(y), b.max(y))
+        });
         let height = (ymax - ymin + l).max(l);
         let dt_max = time_params
             .dt_max
@@ -121,13 +126,23 @@ impl Simulation {
             timers: PhaseTimes::default(),
         };
         let list = neighbors::build(&sim.particles.pos, reference.re_lap);
-        sim.particles.number_density = number_density(&sim.particles.pos, &list, solver.kernel, reference.re);
+        sim.particles.number_density =
+            number_density(&sim.particles.pos, &list, solver.kernel, reference.re);
         Ok(sim)
     }
 
     /// Smallest particle spacing [m].
     pub fn min_spacing(&self) -> f64 {
         self.reference.spacing
+    }
+
+    fn laplacian(&self) -> LaplacianModel {
+        LaplacianModel {
+            kernel: self.solver.kernel,
+            re_lap: self.reference.re_lap,
+            n0_lap: self.reference.n0_lap,
+            lambda0: self.reference.lambda0,
+        }
     }
 
     fn surface_test(&self) -> SurfaceTest {
@@ -146,7 +161,11 @@ impl Simulation {
         let t0 = Instant::now();
         let dt = self.dt;
         let r = self.reference;
-        let (rho, nu, g) = (self.physics.density, self.physics.viscosity, self.physics.gravity);
+        let (rho, nu, g) = (
+            self.physics.density,
+            self.physics.viscosity,
+            self.physics.gravity,
+        );
         let k = self.solver.kernel;
         let list = neighbors::build(&self.particles.pos, r.re_lap + 0.5 * r.spacing);
         let t1 = Instant::now();
@@ -157,7 +176,7 @@ impl Simulation {
         // Number density at r^k for the γ term of eq. 11.
         let n_k = number_density(&p.pos, &list, k, r.re);
         // Stage 1: explicit viscosity (eq. 8 on u) and gravity, u* and r*.
-        let lap_u = laplacian_vector(&p.pos, &p.vel, &list, k, r.re_lap, r.n0_lap, r.lambda0, is_fluid);
+        let lap_u = laplacian_vector(&p.pos, &p.vel, &list, &self.laplacian(), is_fluid);
         let mut vel_star = p.vel.clone();
         let mut pos_star = p.pos.clone();
         for i in 0..p.len() {
@@ -169,7 +188,14 @@ impl Simulation {
             }
         }
         if self.solver.collision.enabled {
-            let dv = collide(&pos_star, &vel_star, &p.kind, &p.spacing, &list, &self.solver.collision);
+            let dv = collide(
+                &pos_star,
+                &vel_star,
+                &p.kind,
+                &p.spacing,
+                &list,
+                &self.solver.collision,
+            );
             for i in 0..p.len() {
                 for d in 0..2 {
                     vel_star[i][d] += dv[i][d];
@@ -186,24 +212,36 @@ impl Simulation {
         let free_surface: Vec<bool> = (0..p.len())
             .map(|i| p.kind[i] != Kind::Dummy && test.is_surface(n_star[i], f_star[i]))
             .collect();
-        let div = divergence(&pos_star, &vel_star, &list, k, r.re, r.n0, |i| p.kind[i] != Kind::Dummy);
+        let div = divergence(&pos_star, &vel_star, &list, k, r.re, r.n0, |i| {
+            p.kind[i] != Kind::Dummy
+        });
         let gamma = self.solver.gamma;
         let source: Vec<f64> = (0..p.len())
-            .map(|i| (1.0 - gamma) * rho / dt * div[i] - gamma * rho / (dt * dt) * (n_k[i] - r.n0) / r.n0)
+            .map(|i| {
+                (1.0 - gamma) * rho / dt * div[i] - gamma * rho / (dt * dt) * (n_k[i] - r.n0) / r.n0
+            })
             .collect();
         let coefficients = PpeCoefficients {
-            kernel: k,
-            re_lap: r.re_lap,
-            n0_lap: r.n0_lap,
-            lambda0: r.lambda0,
+            laplacian: self.laplacian(),
             compressibility_diagonal: rho * self.solver.compressibility / (dt * dt),
         };
-        let system = assemble_ppe(&pos_star, &p.kind, &free_surface, &list, &source, &coefficients);
+        let system = assemble_ppe(
+            &pos_star,
+            &p.kind,
+            &free_surface,
+            &list,
+            &source,
+            &coefficients,
+        );
         let t2 = Instant::now();
         self.timers.ppe_assembly += (t2 - t_stage2).as_secs_f64();
 
         // Warm start from the last pressure.
-        let mut x: Vec<f64> = system.particle_of.iter().map(|&i| p.pressure[i as usize]).collect();
+        let mut x: Vec<f64> = system
+            .particle_of
+            .iter()
+            .map(|&i| p.pressure[i as usize])
+            .collect();
         let stats = solve_pcg(
             &system.matrix,
             &system.rhs,
@@ -226,13 +264,18 @@ impl Simulation {
         // Pressure: solved values, zero on the surface, clamp, dummies mirror their wall.
         let mut pressure = vec![0.0; p.len()];
         for (u, &i) in system.particle_of.iter().enumerate() {
-            pressure[i as usize] = if self.solver.clamp_negative_pressure { x[u].max(0.0) } else { x[u] };
+            pressure[i as usize] = if self.solver.clamp_negative_pressure {
+                x[u].max(0.0)
+            } else {
+                x[u]
+            };
         }
         for i in 0..p.len() {
             let w = p.wall_ref[i];
             if p.kind[i] == Kind::Dummy && w != u32::MAX {
                 let w = w as usize;
-                let hydro = rho * (g[0] * (p.pos[i][0] - p.pos[w][0]) + g[1] * (p.pos[i][1] - p.pos[w][1]));
+                let hydro =
+                    rho * (g[0] * (p.pos[i][0] - p.pos[w][0]) + g[1] * (p.pos[i][1] - p.pos[w][1]));
                 pressure[i] = pressure[w] + hydro;
                 if self.solver.clamp_negative_pressure {
                     pressure[i] = pressure[i].max(0.0);
@@ -242,7 +285,17 @@ impl Simulation {
         let include = |j: usize| {
             !(p.kind[j] == Kind::Dummy && self.solver.dummy_pressure == DummyPressure::Excluded)
         };
-        let grad = pressure_gradient(&pos_star, &pressure, &list, k, r.re, r.n0, self.solver.gradient, is_fluid, include);
+        let grad = pressure_gradient(
+            &pos_star,
+            &pressure,
+            &list,
+            k,
+            r.re,
+            r.n0,
+            self.solver.gradient,
+            is_fluid,
+            include,
+        );
         let gmag = g[0].hypot(g[1]);
         let stab = pair_stabilizer_acceleration(
             &pos_star,

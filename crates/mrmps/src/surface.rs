@@ -26,7 +26,13 @@ pub struct SurfaceTest {
 }
 
 /// |F_i| of eq. 13 at radius `re` for every particle (all kinds as neighbours).
-pub fn asymmetry(pos: &[[f64; 2]], list: &NeighborList, kernel: KernelKind, re: f64, n0: f64) -> Vec<f64> {
+pub fn asymmetry(
+    pos: &[[f64; 2]],
+    list: &NeighborList,
+    kernel: KernelKind,
+    re: f64,
+    n0: f64,
+) -> Vec<f64> {
     (0..pos.len())
         .into_par_iter()
         .map(|i| {

@@ -72,8 +72,15 @@ mod tests {
         let r = ReferenceValues::from_lattice(k, l, 2.1, 4.0);
         let (pos, list) = lattice::square(16, l, r.re_lap);
         // P = 3x − 7y + 100: ∇P = (3, −7), exact on the lattice for every form.
-        let p: Vec<f64> = pos.iter().map(|q| 3.0 * q[0] - 7.0 * q[1] + 100.0).collect();
-        for form in [GradientForm::Conservative, GradientForm::Difference, GradientForm::PMin] {
+        let p: Vec<f64> = pos
+            .iter()
+            .map(|q| 3.0 * q[0] - 7.0 * q[1] + 100.0)
+            .collect();
+        for form in [
+            GradientForm::Conservative,
+            GradientForm::Difference,
+            GradientForm::PMin,
+        ] {
             let g = pressure_gradient(&pos, &p, &list, k, r.re, r.n0, form, |_| true, |_| true);
             for i in lattice::interior(16, l, r.re) {
                 assert!((g[i][0] - 3.0).abs() < 1e-9, "{form:?} {:?}", g[i]);
@@ -94,9 +101,19 @@ mod tests {
             q[1] += 0.01 * ((n * 3 % 13) as f64 - 6.0) * l;
         }
         let list = crate::neighbors::build(&pos, r.re_lap);
-        let p: Vec<f64> = (0..pos.len()).map(|n| (n as f64 * 0.37).sin() + 2.0).collect();
+        let p: Vec<f64> = (0..pos.len())
+            .map(|n| (n as f64 * 0.37).sin() + 2.0)
+            .collect();
         let g = pressure_gradient(
-            &pos, &p, &list, k, r.re, r.n0, GradientForm::Conservative, |_| true, |_| true,
+            &pos,
+            &p,
+            &list,
+            k,
+            r.re,
+            r.n0,
+            GradientForm::Conservative,
+            |_| true,
+            |_| true,
         );
         let s = g.iter().fold([0.0, 0.0], |a, b| [a[0] + b[0], a[1] + b[1]]);
         assert!(s[0].abs() < 1e-9 && s[1].abs() < 1e-9, "{s:?}");

@@ -6,10 +6,25 @@ use crate::kernel::KernelKind;
 use crate::neighbors::NeighborList;
 use rayon::prelude::*;
 
-/// The coefficient 2d/(n⁰λ)·W(r) of one pair in eq. 8, 0 outside `re_lap`.
-#[inline]
-pub fn pair_coefficient(kernel: KernelKind, r: f64, re_lap: f64, n0_lap: f64, lambda0: f64) -> f64 {
-    2.0 * DIM / (n0_lap * lambda0) * kernel.weight(r, re_lap)
+/// What eq. 8 needs: the kernel, the Laplacian radius, n⁰ and λ⁰ at that radius.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LaplacianModel {
+    /// Weight function.
+    pub kernel: KernelKind,
+    /// Laplacian radius r_e,lap [m].
+    pub re_lap: f64,
+    /// n⁰ at the Laplacian radius.
+    pub n0_lap: f64,
+    /// λ⁰ of eq. 9 [m²].
+    pub lambda0: f64,
+}
+
+impl LaplacianModel {
+    /// The coefficient 2d/(n⁰λ)·W(r) of one pair in eq. 8, 0 outside `re_lap`.
+    #[inline]
+    pub fn pair_coefficient(&self, r: f64) -> f64 {
+        2.0 * DIM / (self.n0_lap * self.lambda0) * self.kernel.weight(r, self.re_lap)
+    }
 }
 
 /// Laplacian of a scalar field for particles with `want(i)`.
@@ -17,10 +32,7 @@ pub fn laplacian_scalar(
     pos: &[[f64; 2]],
     phi: &[f64],
     list: &NeighborList,
-    kernel: KernelKind,
-    re_lap: f64,
-    n0_lap: f64,
-    lambda0: f64,
+    m: &LaplacianModel,
     want: impl Fn(usize) -> bool + Sync,
 ) -> Vec<f64> {
     (0..pos.len())
@@ -34,7 +46,7 @@ pub fn laplacian_scalar(
                 .map(|&j| {
                     let j = j as usize;
                     let r = offset(pos, i, j).1;
-                    pair_coefficient(kernel, r, re_lap, n0_lap, lambda0) * (phi[j] - phi[i])
+                    m.pair_coefficient(r) * (phi[j] - phi[i])
                 })
                 .sum()
         })
@@ -46,10 +58,7 @@ pub fn laplacian_vector(
     pos: &[[f64; 2]],
     v: &[[f64; 2]],
     list: &NeighborList,
-    kernel: KernelKind,
-    re_lap: f64,
-    n0_lap: f64,
-    lambda0: f64,
+    m: &LaplacianModel,
     want: impl Fn(usize) -> bool + Sync,
 ) -> Vec<[f64; 2]> {
     (0..pos.len())
@@ -62,7 +71,7 @@ pub fn laplacian_vector(
             for &j in list.of(i) {
                 let j = j as usize;
                 let r = offset(pos, i, j).1;
-                let c = pair_coefficient(kernel, r, re_lap, n0_lap, lambda0);
+                let c = m.pair_coefficient(r);
                 s[0] += c * (v[j][0] - v[i][0]);
                 s[1] += c * (v[j][1] - v[i][1]);
             }
@@ -77,6 +86,15 @@ mod tests {
     use crate::operators::lattice;
     use crate::reference::ReferenceValues;
 
+    fn model(kernel: KernelKind, r: &ReferenceValues) -> LaplacianModel {
+        LaplacianModel {
+            kernel,
+            re_lap: r.re_lap,
+            n0_lap: r.n0_lap,
+            lambda0: r.lambda0,
+        }
+    }
+
     #[test]
     fn laplacian_of_a_quadratic_field_inside_a_lattice() {
         let l = 0.05;
@@ -88,7 +106,7 @@ mod tests {
                 .iter()
                 .map(|p| p[0] * p[0] + 2.0 * p[1] * p[1] + p[0] * p[1] + p[0])
                 .collect();
-            let lap = laplacian_scalar(&pos, &phi, &list, k, r.re_lap, r.n0_lap, r.lambda0, |_| true);
+            let lap = laplacian_scalar(&pos, &phi, &list, &model(k, &r), |_| true);
             let inner = lattice::interior(24, l, r.re_lap);
             assert!(!inner.is_empty());
             for i in inner {
@@ -105,8 +123,8 @@ mod tests {
         let (pos, list) = lattice::square(12, l, r.re_lap);
         let v: Vec<[f64; 2]> = pos.iter().map(|p| [p[0].sin(), p[1] * p[0]]).collect();
         let vx: Vec<f64> = v.iter().map(|a| a[0]).collect();
-        let lv = laplacian_vector(&pos, &v, &list, k, r.re_lap, r.n0_lap, r.lambda0, |_| true);
-        let lx = laplacian_scalar(&pos, &vx, &list, k, r.re_lap, r.n0_lap, r.lambda0, |_| true);
+        let lv = laplacian_vector(&pos, &v, &list, &model(k, &r), |_| true);
+        let lx = laplacian_scalar(&pos, &vx, &list, &model(k, &r), |_| true);
         for i in 0..pos.len() {
             assert!((lv[i][0] - lx[i]).abs() < 1e-12);
         }

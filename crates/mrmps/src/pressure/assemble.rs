@@ -7,9 +7,8 @@
 //! left out (zero normal gradient behind the wall layer). Multiplied by −1 the
 //! matrix is symmetric positive definite, so CG applies.
 
-use crate::kernel::KernelKind;
 use crate::neighbors::NeighborList;
-use crate::operators::laplacian::pair_coefficient;
+use crate::operators::laplacian::LaplacianModel;
 use crate::operators::offset;
 use crate::particles::Kind;
 use rayon::prelude::*;
@@ -32,14 +31,8 @@ pub struct PpeSystem {
 /// Inputs of the assembly that describe the discretisation.
 #[derive(Debug, Clone, Copy)]
 pub struct PpeCoefficients {
-    /// Weight function.
-    pub kernel: KernelKind,
-    /// Laplacian radius [m].
-    pub re_lap: f64,
-    /// n⁰ at the Laplacian radius.
-    pub n0_lap: f64,
-    /// λ⁰ [m²].
-    pub lambda0: f64,
+    /// The Laplacian of eq. 8.
+    pub laplacian: LaplacianModel,
     /// ρκ/Δt² of quasi-compressibility [1/m²·…], 0 when off.
     pub compressibility_diagonal: f64,
 }
@@ -73,7 +66,7 @@ pub fn assemble_ppe(
                 if kind[j] == Kind::Dummy {
                     continue;
                 }
-                let a = pair_coefficient(c.kernel, offset(pos, i, j).1, c.re_lap, c.n0_lap, c.lambda0);
+                let a = c.laplacian.pair_coefficient(offset(pos, i, j).1);
                 if a == 0.0 {
                     continue;
                 }
@@ -97,9 +90,11 @@ pub fn assemble_ppe(
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)]
 mod tests {
     use super::*;
     use crate::geometry::{add_tank_walls, fill_block, FluidBlock, Tank};
+    use crate::kernel::KernelKind;
     use crate::neighbors;
     use crate::particles::Particles;
     use crate::pressure::cg::solve_pcg;
@@ -108,8 +103,23 @@ mod tests {
     fn small_tank() -> (Particles, NeighborList, ReferenceValues) {
         let l = 0.1;
         let mut p = Particles::default();
-        fill_block(&mut p, &FluidBlock { origin: [0.0, 0.0], size: [0.6, 0.5] }, l);
-        add_tank_walls(&mut p, &Tank { width: 0.6, height: 0.7 }, l, 4);
+        fill_block(
+            &mut p,
+            &FluidBlock {
+                origin: [0.0, 0.0],
+                size: [0.6, 0.5],
+            },
+            l,
+        );
+        add_tank_walls(
+            &mut p,
+            &Tank {
+                width: 0.6,
+                height: 0.7,
+            },
+            l,
+            4,
+        );
         let r = ReferenceValues::from_lattice(KernelKind::Zhang2012, l, 2.1, 4.0);
         let list = neighbors::build(&p.pos, r.re_lap);
         (p, list, r)
@@ -117,10 +127,12 @@ mod tests {
 
     fn coefficients(r: &ReferenceValues) -> PpeCoefficients {
         PpeCoefficients {
-            kernel: KernelKind::Zhang2012,
-            re_lap: r.re_lap,
-            n0_lap: r.n0_lap,
-            lambda0: r.lambda0,
+            laplacian: LaplacianModel {
+                kernel: KernelKind::Zhang2012,
+                re_lap: r.re_lap,
+                n0_lap: r.n0_lap,
+                lambda0: r.lambda0,
+            },
             compressibility_diagonal: 0.0,
         }
     }
@@ -136,7 +148,9 @@ mod tests {
             m[i][n] = b[i];
         }
         for c in 0..n {
-            let piv = (c..n).max_by(|&x, &y| m[x][c].abs().total_cmp(&m[y][c].abs())).unwrap();
+            let piv = (c..n)
+                .max_by(|&x, &y| m[x][c].abs().total_cmp(&m[y][c].abs()))
+                .unwrap();
             m.swap(c, piv);
             for r in c + 1..n {
                 let f = m[r][c] / m[c][c];
@@ -158,17 +172,28 @@ mod tests {
         let (p, list, r) = small_tank();
         // Top fluid row and the wall particles above it are Dirichlet.
         let surface: Vec<bool> = p.pos.iter().map(|q| q[1] > 0.4).collect();
-        let source: Vec<f64> = (0..p.len()).map(|i| ((i * 37 % 17) as f64 - 8.0) * 1e3).collect();
+        let source: Vec<f64> = (0..p.len())
+            .map(|i| ((i * 37 % 17) as f64 - 8.0) * 1e3)
+            .collect();
         let sys = assemble_ppe(&p.pos, &p.kind, &surface, &list, &source, &coefficients(&r));
         assert!(sys.matrix.n() > 30);
-        assert!(sys.matrix.asymmetry() < 1e-14, "asymmetry {}", sys.matrix.asymmetry());
+        assert!(
+            sys.matrix.asymmetry() < 1e-14,
+            "asymmetry {}",
+            sys.matrix.asymmetry()
+        );
         let direct = dense_solve(&sys.matrix, &sys.rhs);
         let mut x = vec![0.0; sys.rhs.len()];
         let stats = solve_pcg(&sys.matrix, &sys.rhs, &mut x, 1e-12, 10_000);
         assert!(stats.converged);
         let scale = direct.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         for k in 0..x.len() {
-            assert!((x[k] - direct[k]).abs() < 1e-8 * scale, "{} vs {}", x[k], direct[k]);
+            assert!(
+                (x[k] - direct[k]).abs() < 1e-8 * scale,
+                "{} vs {}",
+                x[k],
+                direct[k]
+            );
         }
     }
 

@@ -67,8 +67,12 @@ pub fn solve_pcg(a: &CsrMatrix, b: &[f64], x: &mut [f64], tol: f64, max_iter: us
             };
         }
         let alpha = rz / pap;
-        x.par_iter_mut().zip(&p).for_each(|(xi, pi)| *xi += alpha * pi);
-        r.par_iter_mut().zip(&ap).for_each(|(ri, api)| *ri -= alpha * api);
+        x.par_iter_mut()
+            .zip(&p)
+            .for_each(|(xi, pi)| *xi += alpha * pi);
+        r.par_iter_mut()
+            .zip(&ap)
+            .for_each(|(ri, api)| *ri -= alpha * api);
         rnorm = dot(&r, &r).sqrt();
         if rnorm <= target {
             return SolveStats {
@@ -84,7 +88,9 @@ pub fn solve_pcg(a: &CsrMatrix, b: &[f64], x: &mut [f64], tol: f64, max_iter: us
         let rz_new = dot(&r, &z);
         let beta = rz_new / rz;
         rz = rz_new;
-        p.par_iter_mut().zip(&z).for_each(|(pi, zi)| *pi = zi + beta * *pi);
+        p.par_iter_mut()
+            .zip(&z)
+            .for_each(|(pi, zi)| *pi = zi + beta * *pi);
     }
     SolveStats {
         iterations: max_iter,

@@ -36,7 +36,11 @@ impl CsrMatrix {
             }
             row_start.push(col.len());
         }
-        Self { row_start, col, val }
+        Self {
+            row_start,
+            col,
+            val,
+        }
     }
 
     /// y = A x, rows in parallel (each row summed in a fixed order).

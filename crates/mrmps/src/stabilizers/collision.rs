@@ -3,8 +3,8 @@
 
 use crate::neighbors::NeighborList;
 use crate::operators::offset;
-use crate::particles::Kind;
 use crate::params::Collision;
+use crate::particles::Kind;
 use rayon::prelude::*;
 
 /// Velocity changes of the fluid particles (zero for walls), from the velocities before.
@@ -64,7 +64,11 @@ mod tests {
         let kind = vec![Kind::Fluid; 2];
         let spacing = vec![1.0; 2];
         let list = neighbors::build(&pos, 1.0);
-        let c = Collision { enabled: true, distance: 0.5, restitution: 0.2 };
+        let c = Collision {
+            enabled: true,
+            distance: 0.5,
+            restitution: 0.2,
+        };
         let dv = collide(&pos, &vel, &kind, &spacing, &list, &c);
         let after = [vel[0][0] + dv[0][0], vel[1][0] + dv[1][0]];
         assert!((after[0] + after[1]).abs() < 1e-12);
@@ -76,7 +80,11 @@ mod tests {
         let pos = vec![[0.0, 0.0], [0.3, 0.0]];
         let vel = vec![[-1.0, 0.0], [1.0, 0.0]];
         let list = neighbors::build(&pos, 1.0);
-        let c = Collision { enabled: true, distance: 0.5, restitution: 0.2 };
+        let c = Collision {
+            enabled: true,
+            distance: 0.5,
+            restitution: 0.2,
+        };
         let dv = collide(&pos, &vel, &[Kind::Fluid; 2], &[1.0; 2], &list, &c);
         assert_eq!(dv, vec![[0.0; 2]; 2]);
     }

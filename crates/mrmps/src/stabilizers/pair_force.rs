@@ -18,8 +18,8 @@
 
 use crate::neighbors::NeighborList;
 use crate::operators::{offset, DIM};
-use crate::particles::Kind;
 use crate::params::PairStabilizer;
+use crate::particles::Kind;
 use rayon::prelude::*;
 
 /// Shape φ(q) of the pair force (positive: repulsive).
@@ -28,7 +28,10 @@ pub fn shape(q: f64, cutoff: f64) -> f64 {
     if q >= cutoff {
         return 0.0;
     }
-    let (qa, s2) = (0.5 * (1.0 + std::f64::consts::SQRT_2), std::f64::consts::SQRT_2);
+    let (qa, s2) = (
+        0.5 * (1.0 + std::f64::consts::SQRT_2),
+        std::f64::consts::SQRT_2,
+    );
     let norm = (qa - 1.0) * (s2 - 1.0) * (cutoff - 1.0) * (cutoff - 1.0);
     (1.0 - q) * (qa - q) * (s2 - q) * (cutoff - q) * (cutoff - q) / norm
 }
@@ -79,7 +82,10 @@ mod tests {
         let n = pos.len();
         let kind = vec![Kind::Fluid; n];
         let spacing = vec![l; n];
-        let s = PairStabilizer { strength: 1.0, cutoff: 1.8 };
+        let s = PairStabilizer {
+            strength: 1.0,
+            cutoff: 1.8,
+        };
         let centre = 4 * 9 + 4;
         let a = pair_stabilizer_acceleration(&pos, &kind, &spacing, &list, &s, 9.81, 5.0);
         assert!(a[centre][0].abs() < 1e-12 && a[centre][1].abs() < 1e-12);
@@ -106,8 +112,19 @@ mod tests {
         let l = 0.1;
         let (pos, list) = lattice::square(6, l, 0.4);
         let n = pos.len();
-        let s = PairStabilizer { strength: 8.0, cutoff: 1.8 };
-        let a = pair_stabilizer_acceleration(&pos, &vec![Kind::Fluid; n], &vec![l; n], &list, &s, 9.81, 5.0);
+        let s = PairStabilizer {
+            strength: 8.0,
+            cutoff: 1.8,
+        };
+        let a = pair_stabilizer_acceleration(
+            &pos,
+            &vec![Kind::Fluid; n],
+            &vec![l; n],
+            &list,
+            &s,
+            9.81,
+            5.0,
+        );
         for v in a {
             assert!(v[0].abs() < 1e-12 && v[1].abs() < 1e-12, "{v:?}");
         }
@@ -117,8 +134,12 @@ mod tests {
     fn pair_forces_cancel_in_sum() {
         let pos = vec![[0.0, 0.0], [0.07, 0.02], [0.15, -0.03]];
         let list = crate::neighbors::build(&pos, 0.5);
-        let s = PairStabilizer { strength: 2.0, cutoff: 1.8 };
-        let a = pair_stabilizer_acceleration(&pos, &[Kind::Fluid; 3], &[0.1; 3], &list, &s, 9.81, 5.0);
+        let s = PairStabilizer {
+            strength: 2.0,
+            cutoff: 1.8,
+        };
+        let a =
+            pair_stabilizer_acceleration(&pos, &[Kind::Fluid; 3], &[0.1; 3], &list, &s, 9.81, 5.0);
         let sum = a.iter().fold([0.0; 2], |m, v| [m[0] + v[0], m[1] + v[1]]);
         assert!(sum[0].abs() < 1e-12 && sum[1].abs() < 1e-12);
     }
