@@ -86,22 +86,30 @@ fn coarse_still_tank_stays_still_and_hydrostatic() {
     let _ = std::fs::remove_dir_all(&out);
 }
 
-#[test]
-fn unknown_key_is_a_clear_error_with_exit_code_2() {
-    let out = out_dir("bad-key");
+/// Runs A1 with one `--set` override that must be refused; returns (exit code, stderr).
+fn run_with_bad_override(tag: &str, assignment: &str) -> (Option<i32>, String) {
+    let out = out_dir(tag);
     let o = Command::new(env!("CARGO_BIN_EXE_mrmps"))
         .args(["run", case_path("hydrostatic_a1.toml").to_str().unwrap()])
         .args([
             "--set",
-            "solver.gamam=0.1",
+            assignment,
             "--quiet",
             "--out",
             out.to_str().unwrap(),
         ])
         .output()
         .expect("run mrmps");
-    assert_eq!(o.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&o.stderr);
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn unknown_key_is_a_clear_error_with_exit_code_2() {
+    let (code, err) = run_with_bad_override("bad-key", "solver.gamam=0.1");
+    assert_eq!(code, Some(2));
     assert!(
         err.contains("hydrostatic_a1.toml") && err.contains("gamam"),
         "{err}"
@@ -110,18 +118,7 @@ fn unknown_key_is_a_clear_error_with_exit_code_2() {
 
 #[test]
 fn non_positive_spacing_is_rejected() {
-    let out = out_dir("bad-spacing");
-    let o = Command::new(env!("CARGO_BIN_EXE_mrmps"))
-        .args(["run", case_path("hydrostatic_a1.toml").to_str().unwrap()])
-        .args([
-            "--set",
-            "geometry.spacing=-0.01",
-            "--quiet",
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .output()
-        .expect("run mrmps");
-    assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("geometry.spacing"));
+    let (code, err) = run_with_bad_override("bad-spacing", "geometry.spacing=-0.01");
+    assert_eq!(code, Some(2));
+    assert!(err.contains("geometry.spacing"), "{err}");
 }
