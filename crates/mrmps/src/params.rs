@@ -41,6 +41,18 @@ pub enum GradientForm {
     PMin,
 }
 
+/// First-order correction of the pressure gradient (operators/correction.rs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum GradientCorrection {
+    /// The gradient as its form writes it.
+    #[default]
+    None,
+    /// M_i⁻¹ applied at fluid particles not flagged as free surface whose
+    /// neighbourhood is two-sided (det M_i ≥ 0.5).
+    Interior,
+}
+
 /// Free-surface test.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
@@ -96,6 +108,20 @@ pub struct PairStabilizer {
     pub strength: f64,
     /// Range in spacings q_c (> √2 so that diagonal neighbours take part).
     pub cutoff: f64,
+    /// Where in the step the force acts.
+    pub stage: StabilizerStage,
+}
+
+/// Where an explicit stabilising force enters the step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StabilizerStage {
+    /// In stage 1 at r^k, with gravity and viscosity, so the PPE projects it in
+    /// the same step.
+    Predictor,
+    /// After the PPE at r*, with the pressure gradient (not projected until the
+    /// next step).
+    Corrector,
 }
 
 impl Default for PairStabilizer {
@@ -103,6 +129,7 @@ impl Default for PairStabilizer {
         Self {
             strength: 8.0,
             cutoff: 1.8,
+            stage: StabilizerStage::Corrector,
         }
     }
 }
@@ -121,6 +148,8 @@ pub struct SolverParams {
     pub gamma: f64,
     /// Pressure gradient form.
     pub gradient: GradientForm,
+    /// Correction of the gradient.
+    pub gradient_correction: GradientCorrection,
     /// Free-surface test.
     pub surface: SurfaceDetection,
     /// α of eq. 13 in units of |F|⁰.
@@ -153,6 +182,7 @@ impl Default for SolverParams {
             re_lap_factor: 4.0,
             gamma: 0.01,
             gradient: GradientForm::PMin,
+            gradient_correction: GradientCorrection::None,
             surface: SurfaceDetection::VectorAndDensity,
             surface_alpha: 0.9,
             surface_beta_low: 0.8,

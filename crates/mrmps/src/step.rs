@@ -13,7 +13,10 @@ use crate::error::SimError;
 use crate::neighbors;
 use crate::operators::laplacian::LaplacianModel;
 use crate::operators::{divergence, laplacian_vector, number_density, pressure_gradient};
-use crate::params::{DummyPressure, Physics, SolverParams, TimeParams};
+use crate::operators::correction::{self, inverse_moment_matrices};
+use crate::params::{
+    DummyPressure, GradientCorrection, Physics, SolverParams, StabilizerStage, TimeParams,
+};
 use crate::particles::{Kind, Particles};
 use crate::pressure::assemble::PpeCoefficients;
 use crate::pressure::{assemble_ppe, solve_pcg, SolveStats};
@@ -177,12 +180,29 @@ impl Simulation {
         let n_k = number_density(&p.pos, &list, k, r.re);
         // Stage 1: explicit viscosity (eq. 8 on u) and gravity, u* and r*.
         let lap_u = laplacian_vector(&p.pos, &p.vel, &list, &self.laplacian(), is_fluid);
+        let gmag = g[0].hypot(g[1]);
+        let stab_at = |pos: &[[f64; 2]]| {
+            pair_stabilizer_acceleration(
+                pos,
+                &p.kind,
+                &p.spacing,
+                &list,
+                &self.solver.pair_stabilizer,
+                gmag,
+                r.n0,
+            )
+        };
+        let stage = self.solver.pair_stabilizer.stage;
+        let stab_k = match stage {
+            StabilizerStage::Predictor => stab_at(&p.pos),
+            StabilizerStage::Corrector => vec![[0.0; 2]; p.len()],
+        };
         let mut vel_star = p.vel.clone();
         let mut pos_star = p.pos.clone();
         for i in 0..p.len() {
             if is_fluid(i) {
                 for d in 0..2 {
-                    vel_star[i][d] += dt * (nu * lap_u[i][d] + g[d]);
+                    vel_star[i][d] += dt * (nu * lap_u[i][d] + g[d] + stab_k[i][d]);
                     pos_star[i][d] += dt * vel_star[i][d];
                 }
             }
@@ -296,16 +316,26 @@ impl Simulation {
             is_fluid,
             include,
         );
-        let gmag = g[0].hypot(g[1]);
-        let stab = pair_stabilizer_acceleration(
-            &pos_star,
-            &p.kind,
-            &p.spacing,
-            &list,
-            &self.solver.pair_stabilizer,
-            gmag,
-            r.n0,
-        );
+        let grad = match self.solver.gradient_correction {
+            GradientCorrection::None => grad,
+            GradientCorrection::Interior => {
+                let inv = inverse_moment_matrices(
+                    &pos_star,
+                    &list,
+                    k,
+                    r.re,
+                    r.n0,
+                    0.5,
+                    |i| is_fluid(i) && !free_surface[i],
+                    include,
+                );
+                grad.iter().zip(&inv).map(|(g, m)| correction::apply(m, *g)).collect()
+            }
+        };
+        let stab = match stage {
+            StabilizerStage::Corrector => stab_at(&pos_star),
+            StabilizerStage::Predictor => vec![[0.0; 2]; p.len()],
+        };
         // Correction: u^{k+1} = u* − Δt/ρ ∇P (+ stabiliser), r^{k+1} = r* + Δt (u^{k+1} − u*).
         let p = &mut self.particles;
         for i in 0..p.len() {

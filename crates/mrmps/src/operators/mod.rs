@@ -1,7 +1,9 @@
-//! MPS particle-interaction models: number density, gradient (eq. 5, 6, P_min),
+//! MPS particle-interaction models: number density, gradient (eq. 5, 6, P_min,
+//! with an optional first-order correction),
 //! divergence (eq. 7) and Laplacian (eq. 8). Each is a pure function of
 //! positions, a field and a neighbour list; the driver sums pair terms.
 
+pub mod correction;
 pub mod divergence;
 pub mod gradient;
 pub mod laplacian;

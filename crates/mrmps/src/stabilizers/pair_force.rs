@@ -85,6 +85,7 @@ mod tests {
         let s = PairStabilizer {
             strength: 1.0,
             cutoff: 1.8,
+            ..PairStabilizer::default()
         };
         let centre = 4 * 9 + 4;
         let a = pair_stabilizer_acceleration(&pos, &kind, &spacing, &list, &s, 9.81, 5.0);
@@ -115,6 +116,7 @@ mod tests {
         let s = PairStabilizer {
             strength: 8.0,
             cutoff: 1.8,
+            ..PairStabilizer::default()
         };
         let a = pair_stabilizer_acceleration(
             &pos,
@@ -137,6 +139,7 @@ mod tests {
         let s = PairStabilizer {
             strength: 2.0,
             cutoff: 1.8,
+            ..PairStabilizer::default()
         };
         let a =
             pair_stabilizer_acceleration(&pos, &[Kind::Fluid; 3], &[0.1; 3], &list, &s, 9.81, 5.0);
