@@ -3,6 +3,7 @@
 mod case;
 mod plot;
 mod run;
+mod validate;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -51,6 +52,26 @@ enum Command {
     Plot {
         /// A run directory written by `mrmps run`.
         dir: PathBuf,
+    },
+    /// Draw a dam-break run against experiments: PNGs and metrics.json in DIR/validation.
+    ///
+    /// `dam-break` (Buchner / Zhou et al.: 3.22 m tank, 1.2 m × 0.6 m column): front.png,
+    /// p1.png, p2.png, h1.png, snapshot_t1.45.png, snapshot_t5.70.png. `ko` (Koshizuka &
+    /// Oka 1996, a column twice as high as wide): front.png.
+    ///
+    /// Reads DIR/case.toml, DIR/timeseries.csv and DIR/frames.pvd; a plot whose column
+    /// or frame is missing is skipped with a note. Prints the files written and a table
+    /// of metrics (definitions: docs/CASES.md, "Validation plots").
+    Validate {
+        /// A run directory written by `mrmps run`.
+        dir: PathBuf,
+        /// Another run directory to overlay on the line plots (repeatable), e.g. a
+        /// resolution series.
+        #[arg(long, value_name = "DIR2")]
+        compare: Vec<PathBuf>,
+        /// The case kind [default: detected from DIR/case.toml].
+        #[arg(long, value_enum)]
+        kind: Option<validate::Kind>,
     },
 }
 
@@ -135,5 +156,8 @@ fn main() -> ExitCode {
                 ExitCode::from(1)
             }
         },
+        Command::Validate { dir, compare, kind } => {
+            validate::command(&validate::Options { dir, compare, kind })
+        }
     }
 }

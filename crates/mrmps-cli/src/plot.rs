@@ -85,6 +85,42 @@ fn draw_err<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> String + '_ {
     move |e| format!("{}: cannot draw plot: {e}", path.display())
 }
 
+/// Corner of a line plot that holds the legend box.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[allow(dead_code)] // every corner is offered; not all are used yet
+pub enum LegendCorner {
+    /// Top left.
+    UpperLeft,
+    /// Top right (the default, as in [`line_plot`]).
+    #[default]
+    UpperRight,
+    /// Bottom left.
+    LowerLeft,
+    /// Bottom right.
+    LowerRight,
+}
+
+impl LegendCorner {
+    fn position(self) -> SeriesLabelPosition {
+        match self {
+            LegendCorner::UpperLeft => SeriesLabelPosition::UpperLeft,
+            LegendCorner::UpperRight => SeriesLabelPosition::UpperRight,
+            LegendCorner::LowerLeft => SeriesLabelPosition::LowerLeft,
+            LegendCorner::LowerRight => SeriesLabelPosition::LowerRight,
+        }
+    }
+}
+
+/// Options of [`line_plot_with`]; the default is a linear y axis with the
+/// legend upper right, as [`line_plot`] draws.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct LineOptions {
+    /// Logarithmic y axis (points with `y <= 0` are left out).
+    pub log_y: bool,
+    /// Where the legend goes.
+    pub legend: LegendCorner,
+}
+
 /// Writes a PNG line plot of `series` (auto-ranged over all finite points,
 /// with a legend). With `log_y` the y axis is logarithmic and points with
 /// `y <= 0` are left out.
@@ -96,7 +132,24 @@ pub fn line_plot(
     series: &[Series],
     log_y: bool,
 ) -> Result<(), String> {
+    let options = LineOptions {
+        log_y,
+        ..LineOptions::default()
+    };
+    line_plot_with(path, title, x_label, y_label, series, &options)
+}
+
+/// [`line_plot`] with more options (the legend's corner).
+pub fn line_plot_with(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+    options: &LineOptions,
+) -> Result<(), String> {
     ensure_font()?;
+    let log_y = options.log_y;
     let kept: Vec<Vec<(f64, f64)>> = series
         .iter()
         .map(|s| usable_points(&s.points, log_y))
@@ -111,6 +164,7 @@ pub fn line_plot(
         x_label,
         y_label,
         x_range,
+        legend: options.legend,
     };
     if log_y {
         let (lo, hi) = log_range(ys);
@@ -137,6 +191,7 @@ struct Axes<'a> {
     x_label: &'a str,
     y_label: &'a str,
     x_range: (f64, f64),
+    legend: LegendCorner,
 }
 
 type Root<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
@@ -196,7 +251,7 @@ where
     if series.iter().any(|s| !s.label.is_empty()) {
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
+            .position(axes.legend.position())
             .label_font((FONT_FAMILY, LABEL_PX))
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK.mix(0.5))
@@ -380,6 +435,25 @@ pub fn field_plot(
         positions,
         values,
         grey: &[],
+    };
+    draw_field(path, title, &field, value_label, range)
+}
+
+/// [`field_plot`] plus `grey` particles (walls, dummies) drawn small and
+/// grey under the coloured ones; they count for the plot's extent.
+pub fn field_plot_with_grey(
+    path: &Path,
+    title: &str,
+    positions: &[[f64; 2]],
+    values: &[f64],
+    grey: &[[f64; 2]],
+    value_label: &str,
+    range: Option<(f64, f64)>,
+) -> Result<(), String> {
+    let field = Field {
+        positions,
+        values,
+        grey,
     };
     draw_field(path, title, &field, value_label, range)
 }

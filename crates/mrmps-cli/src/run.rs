@@ -157,6 +157,10 @@ pub fn run(case: &Case, dir: &Path, quiet: bool) -> Result<Outcome, String> {
     )
     .map_err(|e| format!("case {}: {e}", case.name))?;
     let mut out = Writers::open(dir, case).map_err(io_err)?;
+    // The case as run (overrides and --spacing-scale applied), for reproducibility
+    // and for post-processing (`mrmps validate` reads the geometry from it).
+    let resolved = toml::to_string(case).map_err(|e| format!("case {}: {e}", case.name))?;
+    write_text_atomic(&dir.join("case.toml"), &resolved).map_err(io_err)?;
     out.row(&sim, case, sim.dt).map_err(io_err)?;
     out.frame(&sim).map_err(io_err)?;
     let end = case.time.end;
@@ -239,6 +243,12 @@ pub fn run(case: &Case, dir: &Path, quiet: bool) -> Result<Outcome, String> {
         Some(e) => Outcome::Failed(e),
         None => Outcome::Completed,
     })
+}
+
+fn write_text_atomic(path: &Path, text: &str) -> std::io::Result<()> {
+    let tmp = path.with_extension("tmp");
+    std::fs::write(&tmp, text)?;
+    std::fs::rename(&tmp, path)
 }
 
 fn write_json_atomic(path: &Path, value: &impl Serialize) -> std::io::Result<()> {

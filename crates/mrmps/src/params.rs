@@ -46,10 +46,11 @@ pub enum GradientForm {
 #[serde(rename_all = "snake_case")]
 pub enum GradientCorrection {
     /// The gradient as its form writes it.
-    #[default]
     None,
     /// M_i⁻¹ applied at fluid particles not flagged as free surface whose
-    /// neighbourhood is two-sided (det M_i ≥ 0.5).
+    /// neighbourhood is two-sided (det M_i ≥ 0.5). The default: without it the
+    /// still tank grows shear waves at H/d ≥ 50 (docs/STABILITY.md §4).
+    #[default]
     Interior,
 }
 
@@ -182,7 +183,7 @@ impl Default for SolverParams {
             re_lap_factor: 4.0,
             gamma: 0.01,
             gradient: GradientForm::PMin,
-            gradient_correction: GradientCorrection::None,
+            gradient_correction: GradientCorrection::Interior,
             surface: SurfaceDetection::VectorAndDensity,
             surface_alpha: 0.9,
             surface_beta_low: 0.8,

@@ -1,4 +1,5 @@
-//! Probes: pressure averaged over a disc, and free-surface height at an x.
+//! Probes: pressure averaged over a disc or over a wall sensor, free-surface
+//! height at an x, and the position of a surge front along the floor.
 
 use crate::particles::{Kind, Particles};
 use serde::{Deserialize, Serialize};
@@ -18,8 +19,40 @@ pub enum Probe {
         /// Averaging radius [m].
         radius: f64,
     },
-    /// Free-surface height [m] at `x`: the highest fluid particle centre within
-    /// half a spacing of x, plus half a spacing (0 when there is no fluid).
+    /// Mean pressure [Pa] of the wall particles a pressure sensor covers: those
+    /// closer than 1.5 spacings to the wall line x = `x` (the wall layer sits half
+    /// a spacing behind it, or up to one spacing where the tank width is not a
+    /// whole number of spacings) whose centre lies within
+    /// `size`/2 of `y` (a transducer of diameter `size` flush with the wall).
+    WallPressure {
+        /// Column name in timeseries.csv.
+        name: String,
+        /// The wall face [m] (the tank's inner boundary, e.g. its width).
+        x: f64,
+        /// Sensor centre height [m].
+        y: f64,
+        /// Sensor diameter [m].
+        size: f64,
+    },
+    /// x [m] of the surge front: the leading edge of the fluid connected along
+    /// the floor. Fluid particles within `band` of the floor (`floor_y`) are
+    /// sorted by x and followed from the leftmost one while the gap to the next
+    /// is under two spacings; the front is the last one reached plus half a
+    /// spacing. Spray ahead of the front is not connected and does not count.
+    Front {
+        /// Column name in timeseries.csv.
+        name: String,
+        /// The floor [m].
+        #[serde(default)]
+        floor_y: f64,
+        /// Height of the band above the floor [m]; default three spacings.
+        #[serde(default)]
+        band: Option<f64>,
+    },
+    /// Free-surface height [m] at `x`: the highest fluid particle centre closer
+    /// than one spacing to x, plus half a spacing (0 when there is no fluid).
+    /// The window is two spacings wide so that a column of particles always
+    /// falls in it, also when x lies exactly between two columns.
     Height {
         /// Column name in timeseries.csv.
         name: String,
@@ -32,7 +65,10 @@ impl Probe {
     /// The column name.
     pub fn name(&self) -> &str {
         match self {
-            Probe::Pressure { name, .. } | Probe::Height { name, .. } => name,
+            Probe::Pressure { name, .. }
+            | Probe::WallPressure { name, .. }
+            | Probe::Front { name, .. }
+            | Probe::Height { name, .. } => name,
         }
     }
 
@@ -57,10 +93,49 @@ impl Probe {
                     s / n as f64
                 }
             }
+            Probe::WallPressure { x, y, size, .. } => {
+                let (mut s, mut n) = (0.0, 0usize);
+                for i in 0..p.len() {
+                    let q = p.pos[i];
+                    if p.kind[i] == Kind::Wall
+                        && (q[0] - x).abs() < 1.5 * p.spacing[i]
+                        && (q[1] - y).abs() <= 0.5 * size
+                    {
+                        s += p.pressure[i];
+                        n += 1;
+                    }
+                }
+                if n == 0 {
+                    f64::NAN
+                } else {
+                    s / n as f64
+                }
+            }
+            Probe::Front { floor_y, band, .. } => {
+                let mut near: Vec<(f64, f64)> = (0..p.len())
+                    .filter(|&i| {
+                        let band = band.unwrap_or(3.0 * p.spacing[i]);
+                        p.kind[i] == Kind::Fluid && p.pos[i][1] - floor_y < band
+                    })
+                    .map(|i| (p.pos[i][0], p.spacing[i]))
+                    .collect();
+                near.sort_by(|a, b| a.0.total_cmp(&b.0));
+                let Some(&(first, l)) = near.first() else {
+                    return f64::NAN;
+                };
+                let (mut front, mut l_front) = (first, l);
+                for &(x, l) in &near[1..] {
+                    if x - front >= 2.0 * l.max(l_front) {
+                        break;
+                    }
+                    (front, l_front) = (x, l);
+                }
+                front + 0.5 * l_front
+            }
             Probe::Height { x, .. } => {
                 let mut top: Option<f64> = None;
                 for i in 0..p.len() {
-                    if p.kind[i] == Kind::Fluid && (p.pos[i][0] - x).abs() <= 0.5 * p.spacing[i] {
+                    if p.kind[i] == Kind::Fluid && (p.pos[i][0] - x).abs() < p.spacing[i] {
                         let h = p.pos[i][1] + 0.5 * p.spacing[i];
                         top = Some(top.map_or(h, |t: f64| t.max(h)));
                     }
@@ -100,6 +175,17 @@ mod tests {
             x: 2.0,
         };
         assert_eq!(off.measure(&p), 0.0);
+        // Move the two columns beside x = 0.5 (at 0.475 and 0.525) 0.3 spacings
+        // further away, as a flow may: the probe must still see the water.
+        let mut q = p.clone();
+        for r in q.pos.iter_mut() {
+            if (r[0] - 0.475).abs() < 1e-9 {
+                r[0] -= 0.015;
+            } else if (r[0] - 0.525).abs() < 1e-9 {
+                r[0] += 0.015;
+            }
+        }
+        assert!((h.measure(&q) - 0.6).abs() < 1e-12);
         let pr = Probe::Pressure {
             name: "p".into(),
             x: 0.5,
@@ -108,5 +194,67 @@ mod tests {
         };
         // Symmetric disc around y = 0.3: the mean equals the centre value.
         assert!((pr.measure(&p) - 1000.0 * 9.81 * 0.3).abs() < 1e-6);
+    }
+
+    #[test]
+    fn front_ignores_spray_ahead_of_the_connected_fluid() {
+        let mut p = Particles::default();
+        let l = 0.05;
+        fill_block(
+            &mut p,
+            &FluidBlock {
+                origin: [0.0, 0.0],
+                size: [1.0, 0.2],
+            },
+            l,
+        );
+        let front = Probe::Front {
+            name: "f".into(),
+            floor_y: 0.0,
+            band: None,
+        };
+        assert!((front.measure(&p) - 1.0).abs() < 1e-12);
+        // A lone droplet on the floor 0.3 m ahead, and one in the air above the band.
+        p.push([1.3, 0.025], Kind::Fluid, l);
+        p.push([1.1, 0.5], Kind::Fluid, l);
+        assert!((front.measure(&p) - 1.0).abs() < 1e-12);
+        // A particle 1.5 spacings ahead is still connected.
+        p.push([1.0 - 0.5 * l + 1.5 * l, 0.025], Kind::Fluid, l);
+        assert!((front.measure(&p) - (1.0 + 1.5 * l)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn wall_sensor_averages_the_wall_particles_it_covers() {
+        let mut p = Particles::default();
+        let l = 0.01;
+        // A wall column at x = 1 + l/2 (right wall of a 1 m tank), p = 10 y.
+        for k in 0..100 {
+            let y = (k as f64 + 0.5) * l;
+            p.push([1.0 + 0.5 * l, y], Kind::Wall, l);
+            p.push([1.0 + 1.5 * l, y], Kind::Dummy, l);
+            p.push([1.0 - 0.5 * l, y], Kind::Fluid, l);
+        }
+        for i in 0..p.len() {
+            p.pressure[i] = if p.kind[i] == Kind::Wall {
+                10.0 * p.pos[i][1]
+            } else {
+                1e6
+            };
+        }
+        let s = Probe::WallPressure {
+            name: "P1".into(),
+            x: 1.0,
+            y: 0.16,
+            size: 0.1,
+        };
+        // Wall particles with |y − 0.16| ≤ 0.05: y = 0.115 … 0.205, mean 0.16.
+        assert!((s.measure(&p) - 1.6).abs() < 1e-9);
+        let off = Probe::WallPressure {
+            name: "P".into(),
+            x: 0.0,
+            y: 0.16,
+            size: 0.09,
+        };
+        assert!(off.measure(&p).is_nan());
     }
 }

@@ -11,9 +11,9 @@
 
 use crate::error::SimError;
 use crate::neighbors;
+use crate::operators::correction::{self, inverse_moment_matrices};
 use crate::operators::laplacian::LaplacianModel;
 use crate::operators::{divergence, laplacian_vector, number_density, pressure_gradient};
-use crate::operators::correction::{self, inverse_moment_matrices};
 use crate::params::{
     DummyPressure, GradientCorrection, Physics, SolverParams, StabilizerStage, TimeParams,
 };
@@ -329,7 +329,10 @@ impl Simulation {
                     |i| is_fluid(i) && !free_surface[i],
                     include,
                 );
-                grad.iter().zip(&inv).map(|(g, m)| correction::apply(m, *g)).collect()
+                grad.iter()
+                    .zip(&inv)
+                    .map(|(g, m)| correction::apply(m, *g))
+                    .collect()
             }
         };
         let stab = match stage {

@@ -85,16 +85,15 @@ mod tests {
     fn jittered(n: usize, l: f64, radius: f64) -> (Vec<[f64; 2]>, NeighborList) {
         let mut seed = 12345u64;
         let mut rand = move || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
         };
         let mut pos = Vec::new();
         for j in 0..n {
             for i in 0..n {
-                pos.push([
-                    (i as f64 + 0.4 * rand()) * l,
-                    (j as f64 + 0.4 * rand()) * l,
-                ]);
+                pos.push([(i as f64 + 0.4 * rand()) * l, (j as f64 + 0.4 * rand()) * l]);
             }
         }
         let list = neighbors::build(&pos, radius);
@@ -111,7 +110,11 @@ mod tests {
         for i in crate::operators::lattice::interior(12, l, 2.5 * l) {
             for a in 0..2 {
                 for b in 0..2 {
-                    assert!((inv[i][a][b] - IDENTITY[a][b]).abs() < 1e-12, "{:?}", inv[i]);
+                    assert!(
+                        (inv[i][a][b] - IDENTITY[a][b]).abs() < 1e-12,
+                        "{:?}",
+                        inv[i]
+                    );
                 }
             }
         }
@@ -124,7 +127,10 @@ mod tests {
         let r = ReferenceValues::from_lattice(k, l, 2.1, 4.0);
         let n = 14;
         let (pos, list) = jittered(n, l, r.re);
-        let p: Vec<f64> = pos.iter().map(|q| 3.0 * q[0] - 7.0 * q[1] + 100.0).collect();
+        let p: Vec<f64> = pos
+            .iter()
+            .map(|q| 3.0 * q[0] - 7.0 * q[1] + 100.0)
+            .collect();
         let inner = |i: usize| {
             let q = pos[i];
             let (lo, hi) = (2.5 * l, (n as f64 - 3.5) * l);
@@ -145,7 +151,10 @@ mod tests {
         let mut worst_raw: f64 = 0.0;
         for i in (0..pos.len()).filter(|&i| inner(i)) {
             let c = apply(&inv[i], g[i]);
-            assert!((c[0] - 3.0).abs() < 1e-9 && (c[1] + 7.0).abs() < 1e-9, "{c:?}");
+            assert!(
+                (c[0] - 3.0).abs() < 1e-9 && (c[1] + 7.0).abs() < 1e-9,
+                "{c:?}"
+            );
             worst_raw = worst_raw.max((g[i][1] + 7.0).abs());
         }
         // The uncorrected gradient is visibly wrong there: the test has teeth.
