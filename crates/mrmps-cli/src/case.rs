@@ -1,14 +1,22 @@
 //! Case files: TOML under `cases/`, every key documented in docs/CASES.md.
 //! Reading, command-line overrides (`--set`), validation and the particle set-up.
+//!
+//! Every mistake is caught before a particle is made and reported as a
+//! [`CaseError`] naming the file, the TOML line (where the key is in the file) or
+//! the `--set` that brought it, the dotted key, the bad value and what is allowed.
+//! Unknown keys and enum values come with the nearest valid name. The known keys
+//! are those of the serde types (`deny_unknown_fields`), so this list never goes
+//! out of date when a parameter is added.
 
 use mrmps::geometry::{add_tank_walls, fill_block, FluidBlock, Tank};
 use mrmps::params::{Physics, SolverParams, TimeParams};
 use mrmps::probes::Probe;
 use mrmps::Particles;
 use serde::{Deserialize, Serialize};
+use std::ops::Range;
 use std::path::Path;
 
-/// A user mistake in a case: names the file, the key and what is wrong.
+/// A user mistake in a case: one or more lines, each naming the file and the key.
 #[derive(Debug)]
 pub struct CaseError(pub String);
 
@@ -80,117 +88,922 @@ pub struct Case {
     pub output: Output,
 }
 
-/// Reads a case, applies `--set KEY=VALUE` overrides, then validates.
-pub fn load(path: &Path, overrides: &[String]) -> Result<Case, CaseError> {
-    let file = path.display();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| CaseError(format!("{file}: cannot read: {e}")))?;
-    let mut value: toml::Table =
-        toml::from_str(&text).map_err(|e| CaseError(format!("{file}: not valid TOML: {e}")))?;
-    for o in overrides {
-        apply_override(&mut value, o).map_err(|e| CaseError(format!("{file}: --set {o}: {e}")))?;
-    }
-    let case: Case = toml::Value::Table(value)
-        .try_into()
-        .map_err(|e: toml::de::Error| CaseError(format!("{file}: {}", e.message())))?;
-    validate(&case).map_err(|e| CaseError(format!("{file}: {e}")))?;
-    Ok(case)
+/// A case that passed validation, with the warnings it raised (things that run
+/// but may not be what was meant, e.g. a tank that is not a whole number of
+/// spacings).
+#[derive(Debug)]
+pub struct Loaded {
+    /// The case with overrides and the spacing scale applied.
+    pub case: Case,
+    /// One line each, naming the file and key like the errors.
+    pub warnings: Vec<String>,
 }
 
-/// Sets a dotted key (`time.end`, `solver.collision.enabled`) to a TOML value
-/// (a bare word that is not valid TOML is taken as a string).
-fn apply_override(table: &mut toml::Table, assignment: &str) -> Result<(), String> {
+/// The most particles a case may make (a typo such as `spacing = 1e-6` would
+/// otherwise exhaust the memory before anything is reported).
+pub const MAX_PARTICLES: f64 = 5.0e7;
+
+/// Reads a case, applies `--set KEY=VALUE` overrides, then validates (warnings
+/// are dropped; `mrmps run` uses [`load_scaled`]).
+#[allow(dead_code)] // the entry point for front ends without --spacing-scale
+pub fn load(path: &Path, overrides: &[String]) -> Result<Case, CaseError> {
+    load_scaled(path, overrides, 1.0).map(|l| l.case)
+}
+
+/// Reads a case, applies the overrides and the spacing scale (`--spacing-scale`),
+/// then validates the case as it will run.
+pub fn load_scaled(
+    path: &Path,
+    overrides: &[String],
+    spacing_scale: f64,
+) -> Result<Loaded, CaseError> {
+    let file = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|e| CaseError(format!("{file}: cannot read: {e}")))?;
+    parse_bytes(&bytes, &file, overrides, spacing_scale)
+}
+
+/// [`parse_str`] for raw bytes: text that is not UTF-8 is an error, not a panic.
+pub fn parse_bytes(
+    bytes: &[u8],
+    file: &str,
+    overrides: &[String],
+    spacing_scale: f64,
+) -> Result<Loaded, CaseError> {
+    let text = std::str::from_utf8(bytes).map_err(|e| {
+        let at = e.valid_up_to();
+        let line = bytes[..at].iter().filter(|&&b| b == b'\n').count() + 1;
+        CaseError(format!(
+            "{file}:{line}: not UTF-8 text (invalid byte at offset {at})"
+        ))
+    })?;
+    parse_str(text, file, overrides, spacing_scale)
+}
+
+/// Parses and validates a case from its TOML text; `file` names it in messages.
+pub fn parse_str(
+    text: &str,
+    file: &str,
+    overrides: &[String],
+    spacing_scale: f64,
+) -> Result<Loaded, CaseError> {
+    let mut table: toml::Table = toml::from_str(text).map_err(|e| {
+        let (at, quote) = match e.span() {
+            Some(s) => {
+                let (l, c) = line_col(text, s.start);
+                let src = text.lines().nth(l - 1).unwrap_or("").trim_end();
+                (format!(":{l}:{c}"), format!("\n  {l} | {src}"))
+            }
+            None => (String::new(), String::new()),
+        };
+        CaseError(format!(
+            "{file}{at}: not valid TOML: {}{quote}",
+            e.message().trim_end()
+        ))
+    })?;
+    let mut src = Source {
+        file,
+        text,
+        doc: toml_edit::ImDocument::parse(text).ok(),
+        overrides: Vec::new(),
+    };
+    for o in overrides {
+        let path = apply_override(&mut table, o)
+            .map_err(|e| CaseError(format!("{file}: --set {o}: {e}")))?;
+        src.overrides.push((path, o.clone()));
+    }
+    let mut case: Case =
+        serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
+            let path = convert_path(e.path());
+            let (path, msg) = explain_serde_error(path, e.inner().message());
+            CaseError(src.locate(&path, &msg))
+        })?;
+    if !(spacing_scale > 0.0 && spacing_scale.is_finite()) {
+        return Err(CaseError(format!(
+            "--spacing-scale {spacing_scale}: must be a positive number"
+        )));
+    }
+    case.scale_spacing(spacing_scale);
+    let scaled = if spacing_scale == 1.0 {
+        String::new()
+    } else {
+        format!(" (after --spacing-scale {spacing_scale})")
+    };
+    let issues = validate_issues(&case);
+    if !issues.is_empty() {
+        let lines: Vec<String> = issues
+            .iter()
+            .map(|(p, m)| {
+                let m = if p.first() == Some(&Seg::Key("geometry".into())) {
+                    format!("{m}{scaled}")
+                } else {
+                    m.clone()
+                };
+                src.locate(p, &m)
+            })
+            .collect();
+        return Err(CaseError(lines.join("\nerror: ")));
+    }
+    let warnings = warnings(&case)
+        .iter()
+        .map(|(p, m)| src.locate(p, &format!("{m}{scaled}")))
+        .collect();
+    Ok(Loaded { case, warnings })
+}
+
+/// One step of a dotted key path.
+#[derive(Debug, Clone, PartialEq)]
+enum Seg {
+    Key(String),
+    Index(usize),
+}
+
+fn key(parts: &[&str]) -> Vec<Seg> {
+    parts.iter().map(|p| Seg::Key(p.to_string())).collect()
+}
+
+fn path_string(path: &[Seg]) -> String {
+    let mut s = String::new();
+    for seg in path {
+        match seg {
+            Seg::Key(k) => {
+                if !s.is_empty() {
+                    s.push('.');
+                }
+                s.push_str(k);
+            }
+            Seg::Index(i) => s.push_str(&format!("[{i}]")),
+        }
+    }
+    s
+}
+
+/// 1-based line and column of a byte offset.
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(text.len());
+    let before = text.as_bytes()[..offset].iter();
+    let line = before.filter(|&&b| b == b'\n').count() + 1;
+    let start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
+    (line, text[start..offset].chars().count() + 1)
+}
+
+/// Where a case came from: the file text (for line numbers) and the overrides.
+struct Source<'a> {
+    file: &'a str,
+    text: &'a str,
+    doc: Option<toml_edit::ImDocument<&'a str>>,
+    overrides: Vec<(Vec<Seg>, String)>,
+}
+
+impl Source<'_> {
+    /// `file:line: key: message`, or `file: --set K=V: message` when the key came
+    /// from an override.
+    fn locate(&self, path: &[Seg], msg: &str) -> String {
+        let shown = path_string(path);
+        let body = if shown.is_empty() {
+            msg.to_string()
+        } else {
+            format!("{shown}: {msg}")
+        };
+        if let Some((p, o)) = self
+            .overrides
+            .iter()
+            .rev()
+            .find(|(p, _)| path.starts_with(p))
+        {
+            let body = if p.as_slice() == path { msg } else { &body };
+            return format!("{}: --set {o}: {body}", self.file);
+        }
+        let after = self
+            .overrides
+            .iter()
+            .filter(|(p, _)| p.starts_with(path))
+            .map(|(_, o)| format!("--set {o}"))
+            .collect::<Vec<_>>();
+        let after = if after.is_empty() {
+            String::new()
+        } else {
+            format!(" (after {})", after.join(", "))
+        };
+        match self.line_of(path) {
+            Some(line) => format!("{}:{line}: {body}{after}", self.file),
+            None => format!("{}: {body}{after}", self.file),
+        }
+    }
+
+    /// The line of the deepest part of `path` found in the file.
+    fn line_of(&self, path: &[Seg]) -> Option<usize> {
+        let doc = self.doc.as_ref()?;
+        span_of(doc.as_item(), path).map(|s| line_col(self.text, s.start).0)
+    }
+}
+
+/// The span of the deepest element of `path` present in the document (the key
+/// where there is one, else the table header or the value).
+fn span_of(root: &toml_edit::Item, path: &[Seg]) -> Option<Range<usize>> {
+    use toml_edit::{Item, Value};
+    #[derive(Clone, Copy)]
+    enum Node<'a> {
+        Item(&'a Item),
+        Value(&'a Value),
+        Table(&'a toml_edit::Table),
+    }
+    let mut node = Node::Item(root);
+    let mut best = None;
+    for seg in path {
+        let next = match (seg, node) {
+            (Seg::Key(k), Node::Item(Item::Table(t)) | Node::Table(t)) => t
+                .get_key_value(k)
+                .map(|(key, item)| (key.span().or(item.span()), Node::Item(item))),
+            (
+                Seg::Key(k),
+                Node::Item(Item::Value(Value::InlineTable(t))) | Node::Value(Value::InlineTable(t)),
+            ) => t
+                .get_key_value(k)
+                .map(|(key, item)| (key.span().or(item.span()), Node::Item(item))),
+            (Seg::Index(i), Node::Item(Item::ArrayOfTables(a))) => {
+                a.get(*i).map(|t| (t.span(), Node::Table(t)))
+            }
+            (
+                Seg::Index(i),
+                Node::Item(Item::Value(Value::Array(a))) | Node::Value(Value::Array(a)),
+            ) => a.get(*i).map(|v| (v.span(), Node::Value(v))),
+            _ => None,
+        };
+        match next {
+            Some((span, n)) => {
+                if span.is_some() {
+                    best = span;
+                }
+                node = n;
+            }
+            None => break,
+        }
+    }
+    best
+}
+
+fn convert_path(path: &serde_path_to_error::Path) -> Vec<Seg> {
+    use serde_path_to_error::Segment;
+    path.iter()
+        .filter_map(|s| match s {
+            Segment::Map { key } => Some(Seg::Key(key.clone())),
+            Segment::Seq { index } => Some(Seg::Index(*index)),
+            Segment::Enum { .. } | Segment::Unknown => None,
+        })
+        .collect()
+}
+
+/// The names quoted in backticks in a serde message, in order.
+fn backticked(msg: &str) -> Vec<String> {
+    msg.split('`')
+        .skip(1)
+        .step_by(2)
+        .map(str::to_string)
+        .collect()
+}
+
+/// Levenshtein distance (on chars).
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut cur = vec![i + 1; b.len() + 1];
+        for (j, &cb) in b.iter().enumerate() {
+            let sub = prev[j] + usize::from(ca != cb);
+            cur[j + 1] = sub.min(prev[j + 1] + 1).min(cur[j] + 1);
+        }
+        prev = cur;
+    }
+    prev[b.len()]
+}
+
+/// The known name nearest to `word`, if it is near enough to be a typo.
+fn nearest<'a>(word: &str, known: &'a [String]) -> Option<&'a str> {
+    let lower = word.to_lowercase();
+    known
+        .iter()
+        .map(|k| (edit_distance(&lower, &k.to_lowercase()), k))
+        .filter(|(d, k)| *d <= (k.chars().count() / 3).max(2))
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, k)| k.as_str())
+}
+
+/// Rewrites serde's message for a person: the key, the bad value and what is allowed.
+fn explain_serde_error(mut path: Vec<Seg>, msg: &str) -> (Vec<Seg>, String) {
+    let names = backticked(msg);
+    let table = |path: &[Seg]| {
+        let t = path_string(path);
+        if t.is_empty() {
+            "at the top level".to_string()
+        } else {
+            format!("in [{t}]")
+        }
+    };
+    let allowed = |known: &[String]| {
+        known
+            .iter()
+            .map(|k| format!("`{k}`"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    if msg.starts_with("unknown field") {
+        if let Some((bad, known)) = names.split_first() {
+            if path.last() == Some(&Seg::Key(bad.clone())) {
+                path.pop();
+            }
+            let hint = nearest(bad, known)
+                .map(|k| format!("; did you mean `{k}`?"))
+                .unwrap_or_default();
+            let known_list = if known.is_empty() {
+                "none".to_string()
+            } else {
+                allowed(known)
+            };
+            let m = format!(
+                "unknown key `{bad}` {}{hint} (allowed: {known_list})",
+                table(&path)
+            );
+            path.push(Seg::Key(bad.clone()));
+            return (path, m);
+        }
+    }
+    if msg.starts_with("unknown variant") {
+        if let Some((bad, known)) = names.split_first() {
+            // Probes are tagged by `kind`; serde reports the element, not the key.
+            if matches!(path.last(), Some(Seg::Index(_))) {
+                path.push(Seg::Key("kind".into()));
+            }
+            let hint = nearest(bad, known)
+                .map(|k| format!("; did you mean \"{k}\"?"))
+                .unwrap_or_default();
+            return (
+                path,
+                format!(
+                    "\"{bad}\" is not a valid value{hint} (allowed: {})",
+                    known
+                        .iter()
+                        .map(|k| format!("\"{k}\""))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            );
+        }
+    }
+    if msg.starts_with("missing field") {
+        if let Some(missing) = names.first() {
+            let m = match path_string(&path).as_str() {
+                "" if missing == "geometry" => "missing the required table [geometry]".to_string(),
+                "geometry" if missing == "fluid" => {
+                    "missing [[geometry.fluid]]: at least one block of fluid is required"
+                        .to_string()
+                }
+                _ => format!("missing required key `{missing}` {}", table(&path)),
+            };
+            return (path, m);
+        }
+    }
+    if let Some(rest) = msg.strip_prefix("invalid type: ") {
+        return (path, format!("wrong type: found {rest}"));
+    }
+    (path, msg.to_string())
+}
+
+/// Parses `a.b[2].c` into segments.
+fn parse_key_path(key: &str) -> Result<Vec<Seg>, String> {
+    let mut path = Vec::new();
+    if key.trim().is_empty() {
+        return Err("empty key".into());
+    }
+    for part in key.trim().split('.') {
+        let (name, mut rest) = match part.find('[') {
+            Some(i) => (&part[..i], &part[i..]),
+            None => (part, ""),
+        };
+        let valid = |c: char| c.is_ascii_alphanumeric() || c == '_' || c == '-';
+        if name.is_empty() || !name.chars().all(valid) {
+            return Err(format!(
+                "invalid key `{key}`: use dotted names, e.g. time.end or geometry.fluid[0].size"
+            ));
+        }
+        path.push(Seg::Key(name.to_string()));
+        while !rest.is_empty() {
+            let close = rest
+                .find(']')
+                .filter(|_| rest.starts_with('['))
+                .ok_or_else(|| format!("invalid index in `{key}`"))?;
+            let index: usize = rest[1..close]
+                .trim()
+                .parse()
+                .map_err(|_| format!("invalid index in `{key}`"))?;
+            path.push(Seg::Index(index));
+            rest = &rest[close + 1..];
+        }
+    }
+    Ok(path)
+}
+
+/// Sets a dotted key (`time.end`, `solver.collision.enabled`,
+/// `geometry.fluid[0].size`) to a TOML value (a bare word that is not valid TOML
+/// is taken as a string). Returns the key's path.
+fn apply_override(table: &mut toml::Table, assignment: &str) -> Result<Vec<Seg>, String> {
     let (key, raw) = assignment
         .split_once('=')
-        .ok_or_else(|| "expected KEY=VALUE".to_string())?;
-    let parsed: toml::Value = toml::from_str::<toml::Table>(&format!("v = {raw}"))
+        .ok_or_else(|| "expected KEY=VALUE, e.g. --set time.end=2.0".to_string())?;
+    let path = parse_key_path(key)?;
+    let raw = raw.trim();
+    let parsed = toml::from_str::<toml::Table>(&format!("v = {raw}"))
         .ok()
-        .and_then(|mut t| t.remove("v"))
-        .unwrap_or_else(|| toml::Value::String(raw.to_string()));
-    let parts: Vec<&str> = key.trim().split('.').collect();
-    let mut t = table;
-    for part in &parts[..parts.len() - 1] {
-        t = t
-            .entry(part.to_string())
-            .or_insert_with(|| toml::Value::Table(toml::Table::new()))
-            .as_table_mut()
-            .ok_or_else(|| format!("'{part}' is not a table"))?;
+        .and_then(|mut t| t.remove("v"));
+    let value = match parsed {
+        Some(v) => v,
+        None if raw.starts_with(['[', '{', '"', '\'']) => {
+            return Err(format!("`{raw}` is not a valid TOML value"))
+        }
+        None => toml::Value::String(raw.to_string()),
+    };
+    let mut slot = SlotMut::Table(table);
+    let (last, parents) = path.split_last().ok_or("empty key")?;
+    for (depth, seg) in parents.iter().enumerate() {
+        let here = path_string(&path[..=depth]);
+        let next: &mut toml::Value = match (seg, slot) {
+            (Seg::Key(k), SlotMut::Table(t)) => t
+                .entry(k.clone())
+                .or_insert_with(|| toml::Value::Table(toml::Table::new())),
+            (Seg::Index(i), SlotMut::Array(a)) => {
+                let n = a.len();
+                a.get_mut(*i)
+                    .ok_or_else(|| format!("{here}: index out of range ({n} element(s))"))?
+            }
+            (Seg::Key(_), SlotMut::Array(_)) => {
+                return Err(format!(
+                    "`{}` is an array: give an index, e.g. {}[0]",
+                    path_string(&path[..depth]),
+                    path_string(&path[..depth])
+                ))
+            }
+            (Seg::Index(_), SlotMut::Table(_)) => {
+                return Err(format!("`{}` is not an array", path_string(&path[..depth])))
+            }
+        };
+        slot = match next {
+            toml::Value::Table(t) => SlotMut::Table(t),
+            toml::Value::Array(a) => SlotMut::Array(a),
+            other => return Err(format!("`{here}` is a {}, not a table", other.type_str())),
+        };
     }
-    t.insert(parts[parts.len() - 1].to_string(), parsed);
-    Ok(())
+    let prefix = path_string(&path[..path.len() - 1]);
+    match (last, slot) {
+        (Seg::Key(k), SlotMut::Table(t)) => {
+            t.insert(k.clone(), value);
+        }
+        (Seg::Index(i), SlotMut::Array(a)) => {
+            let n = a.len();
+            *a.get_mut(*i).ok_or_else(|| {
+                format!(
+                    "{}: index out of range ({n} element(s))",
+                    path_string(&path)
+                )
+            })? = value;
+        }
+        (Seg::Key(_), SlotMut::Array(_)) => {
+            return Err(format!(
+                "`{prefix}` is an array: give an index, e.g. {prefix}[0]"
+            ))
+        }
+        (Seg::Index(_), SlotMut::Table(_)) => return Err(format!("`{prefix}` is not an array")),
+    }
+    Ok(path)
 }
 
-fn positive(key: &str, v: f64) -> Result<(), String> {
-    if v > 0.0 && v.is_finite() {
-        Ok(())
+enum SlotMut<'a> {
+    Table(&'a mut toml::Table),
+    Array(&'a mut Vec<toml::Value>),
+}
+
+type Issues = Vec<(Vec<Seg>, String)>;
+
+fn finite_positive(v: f64) -> bool {
+    v > 0.0 && v.is_finite()
+}
+
+/// Appends an issue unless `v` is a positive finite number.
+fn positive(issues: &mut Issues, path: &[&str], v: f64, unit: &str) {
+    if !finite_positive(v) {
+        issues.push((key(path), format!("{v}: must be a positive number{unit}")));
+    }
+}
+
+fn in_range(issues: &mut Issues, path: &[&str], v: f64, lo: f64, hi: f64) {
+    if !(lo..=hi).contains(&v) {
+        issues.push((key(path), format!("{v}: must lie in [{lo}, {hi}]")));
+    }
+}
+
+fn non_negative(issues: &mut Issues, path: &[&str], v: f64) {
+    if !(v >= 0.0 && v.is_finite()) {
+        issues.push((key(path), format!("{v}: must be a number >= 0")));
+    }
+}
+
+/// Dummy layers the kernel radii need behind the wall layer: a fluid particle
+/// next to the wall (half a spacing from its line) must see full layers out to
+/// max(r_e, r_e,lap): the wall layer plus this many dummy layers.
+pub fn dummy_layers_needed(s: &SolverParams) -> usize {
+    let r = s.re_factor.max(s.re_lap_factor);
+    if r.is_finite() && r > 0.0 {
+        (r.ceil() as usize).saturating_sub(1)
     } else {
-        Err(format!("{key} = {v}: must be a positive number"))
+        0
     }
 }
 
-/// Checks values that deserialize but cannot be simulated.
-pub fn validate(c: &Case) -> Result<(), String> {
+/// Checks values that deserialize but cannot be simulated: one (key, message)
+/// per problem.
+fn validate_issues(c: &Case) -> Issues {
+    let mut is = Issues::new();
+    let bad_name = c.name.trim().is_empty()
+        || c.name == "."
+        || c.name == ".."
+        || c.name
+            .chars()
+            .any(|ch| ch == '/' || ch == '\\' || ch.is_control());
+    if bad_name {
+        is.push((
+            key(&["name"]),
+            format!(
+                "{:?}: must be a non-empty name without '/', '\\' or control characters (it names the output directory runs/<name>)",
+                c.name
+            ),
+        ));
+    }
+    geometry_issues(c, &mut is);
+    let p = &c.physics;
+    positive(&mut is, &["physics", "density"], p.density, " (kg/m³)");
+    non_negative(&mut is, &["physics", "viscosity"], p.viscosity);
+    if !(p.gravity[0].is_finite() && p.gravity[1].is_finite()) {
+        is.push((
+            key(&["physics", "gravity"]),
+            format!("{:?}: must be two finite numbers (m/s²)", p.gravity),
+        ));
+    }
+    solver_issues(&c.solver, &mut is);
+    let t = &c.time;
+    positive(&mut is, &["time", "end"], t.end, " of seconds");
+    positive(&mut is, &["time", "courant"], t.courant, "");
+    if let Some(dt) = t.dt_max {
+        positive(&mut is, &["time", "dt_max"], dt, " of seconds");
+        if finite_positive(dt) && t.dt_min >= dt {
+            is.push((
+                key(&["time", "dt_min"]),
+                format!(
+                    "{}: must be below time.dt_max = {dt} (a step below dt_min stops the run)",
+                    t.dt_min
+                ),
+            ));
+        }
+    }
+    non_negative(&mut is, &["time", "dt_min"], t.dt_min);
+    positive(
+        &mut is,
+        &["time", "output_interval"],
+        t.output_interval,
+        " of seconds",
+    );
+    positive(
+        &mut is,
+        &["time", "frame_interval"],
+        t.frame_interval,
+        " of seconds",
+    );
+    probe_issues(c, &mut is);
+    is
+}
+
+fn geometry_issues(c: &Case, is: &mut Issues) {
     let g = &c.geometry;
-    positive("geometry.spacing", g.spacing)?;
-    positive("geometry.tank_width", g.tank_width)?;
-    positive("geometry.tank_height", g.tank_height)?;
-    positive("physics.density", c.physics.density)?;
-    positive("time.end", c.time.end)?;
-    positive("time.courant", c.time.courant)?;
-    positive("time.output_interval", c.time.output_interval)?;
-    positive("time.frame_interval", c.time.frame_interval)?;
-    if let Some(dt) = c.time.dt_max {
-        positive("time.dt_max", dt)?;
+    let before = is.len();
+    positive(is, &["geometry", "spacing"], g.spacing, " (m)");
+    positive(is, &["geometry", "tank_width"], g.tank_width, " (m)");
+    positive(is, &["geometry", "tank_height"], g.tank_height, " (m)");
+    if is.len() > before {
+        return; // the checks below need a spacing and a tank
     }
-    if c.physics.viscosity < 0.0 {
-        return Err(format!(
-            "physics.viscosity = {}: must be >= 0",
-            c.physics.viscosity
-        ));
+    let l = g.spacing;
+    let needed = dummy_layers_needed(&c.solver);
+    if let Some(layers) = g.dummy_layers {
+        if layers < needed {
+            is.push((
+                key(&["geometry", "dummy_layers"]),
+                format!(
+                    "{layers}: too few for the kernel radius max(re_factor, re_lap_factor) = {} L: at least {needed} dummy layers behind the wall layer (or leave it out: default {})",
+                    c.solver.re_factor.max(c.solver.re_lap_factor),
+                    needed + 1
+                ),
+            ));
+        }
     }
-    if !(0.0..=1.0).contains(&c.solver.gamma) {
-        return Err(format!(
-            "solver.gamma = {}: must lie in [0, 1]",
-            c.solver.gamma
-        ));
-    }
-    positive("solver.ppe_tolerance", c.solver.ppe_tolerance)?;
     if g.fluid.is_empty() {
-        return Err("geometry.fluid: at least one [[geometry.fluid]] block is required".into());
+        is.push((
+            key(&["geometry", "fluid"]),
+            "at least one [[geometry.fluid]] block is required".into(),
+        ));
+    }
+    let tol = 1e-9 * g.tank_width.max(g.tank_height).max(l);
+    let mut fluid_count = 0.0;
+    for (k, b) in g.fluid.iter().enumerate() {
+        let path = vec![
+            Seg::Key("geometry".into()),
+            Seg::Key("fluid".into()),
+            Seg::Index(k),
+        ];
+        let finite = b.origin.iter().chain(&b.size).all(|v| v.is_finite());
+        if !finite || b.size[0] <= 0.0 || b.size[1] <= 0.0 {
+            is.push((
+                path,
+                format!(
+                    "origin {:?}, size {:?}: the size must be two positive numbers and the origin finite (m)",
+                    b.origin, b.size
+                ),
+            ));
+            continue;
+        }
+        let inside = b.origin[0] >= -tol
+            && b.origin[1] >= -tol
+            && b.origin[0] + b.size[0] <= g.tank_width + tol
+            && b.origin[1] + b.size[1] <= g.tank_height + tol;
+        if !inside {
+            is.push((
+                path,
+                format!(
+                    "block from ({}, {}) to ({}, {}) lies outside the tank [0, {}] × [0, {}] (m)",
+                    b.origin[0],
+                    b.origin[1],
+                    b.origin[0] + b.size[0],
+                    b.origin[1] + b.size[1],
+                    g.tank_width,
+                    g.tank_height
+                ),
+            ));
+            continue;
+        }
+        let (nx, ny) = (cells(b.size[0], l), cells(b.size[1], l));
+        if nx < 1.0 || ny < 1.0 {
+            is.push((
+                path,
+                format!(
+                    "size {:?} is smaller than one spacing ({l} m): the block holds no particle",
+                    b.size
+                ),
+            ));
+        }
+        fluid_count += nx * ny;
+    }
+    for (a, ba) in g.fluid.iter().enumerate() {
+        for (b, bb) in g.fluid.iter().enumerate().skip(a + 1) {
+            let overlap = |d: usize| {
+                (ba.origin[d] + ba.size[d]).min(bb.origin[d] + bb.size[d])
+                    - ba.origin[d].max(bb.origin[d])
+            };
+            if overlap(0) > 1e-6 * l && overlap(1) > 1e-6 * l {
+                is.push((
+                    vec![
+                        Seg::Key("geometry".into()),
+                        Seg::Key("fluid".into()),
+                        Seg::Index(b),
+                    ],
+                    format!(
+                        "overlaps geometry.fluid[{a}] ({} m × {} m in common): fluid blocks may touch but not overlap",
+                        overlap(0),
+                        overlap(1)
+                    ),
+                ));
+            }
+        }
+    }
+    let layers = (c.dummy_layers() as f64).min(1e12) + 1.0;
+    let (nx, ny) = ((g.tank_width / l).round(), (g.tank_height / l).round());
+    let walls = (nx + 2.0 * layers) * (ny + layers) - nx * ny;
+    let total = fluid_count + walls;
+    if total > MAX_PARTICLES {
+        is.push((
+            key(&["geometry", "spacing"]),
+            format!(
+                "{l}: the case would make about {total:.3e} particles, more than the {MAX_PARTICLES:.0e} allowed: use a larger spacing (or --spacing-scale)"
+            ),
+        ));
+    }
+}
+
+/// Whole spacings in a length, as fill_block counts them.
+fn cells(len: f64, l: f64) -> f64 {
+    (len / l + 1e-9).floor()
+}
+
+fn solver_issues(s: &SolverParams, is: &mut Issues) {
+    positive(is, &["solver", "re_factor"], s.re_factor, " (spacings)");
+    positive(
+        is,
+        &["solver", "re_lap_factor"],
+        s.re_lap_factor,
+        " (spacings)",
+    );
+    in_range(is, &["solver", "gamma"], s.gamma, 0.0, 1.0);
+    non_negative(is, &["solver", "surface_alpha"], s.surface_alpha);
+    non_negative(is, &["solver", "surface_beta_low"], s.surface_beta_low);
+    non_negative(is, &["solver", "surface_beta_high"], s.surface_beta_high);
+    if s.surface_beta_low > s.surface_beta_high {
+        is.push((
+            key(&["solver", "surface_beta_low"]),
+            format!(
+                "{}: must not exceed solver.surface_beta_high = {}",
+                s.surface_beta_low, s.surface_beta_high
+            ),
+        ));
+    }
+    non_negative(is, &["solver", "compressibility"], s.compressibility);
+    positive(is, &["solver", "ppe_tolerance"], s.ppe_tolerance, "");
+    if s.ppe_max_iterations == 0 {
+        is.push((
+            key(&["solver", "ppe_max_iterations"]),
+            "0: must be at least 1".into(),
+        ));
+    }
+    positive(
+        is,
+        &["solver", "collision", "distance"],
+        s.collision.distance,
+        " (spacings)",
+    );
+    in_range(
+        is,
+        &["solver", "collision", "restitution"],
+        s.collision.restitution,
+        0.0,
+        1.0,
+    );
+    let ps = &s.pair_stabilizer;
+    non_negative(is, &["solver", "pair_stabilizer", "strength"], ps.strength);
+    let q = ps.cutoff;
+    if ps.strength != 0.0 && !(q > std::f64::consts::SQRT_2 && q < 2.0) {
+        is.push((
+            key(&["solver", "pair_stabilizer", "cutoff"]),
+            format!("{q}: must lie between √2 and 2 spacings (exclusive)"),
+        ));
+    }
+}
+
+fn probe_issues(c: &Case, is: &mut Issues) {
+    let g = &c.geometry;
+    let (w, h, l) = (g.tank_width, g.tank_height, g.spacing);
+    let tol = 1e-9 * w.max(h).max(l);
+    let mut names = std::collections::HashSet::new();
+    for (k, p) in c.probes.iter().enumerate() {
+        let at = |field: &str| {
+            vec![
+                Seg::Key("probes".into()),
+                Seg::Index(k),
+                Seg::Key(field.into()),
+            ]
+        };
+        let name = p.name();
+        if name.trim().is_empty() || name.contains([',', '"', '\n', '\r']) {
+            is.push((
+                at("name"),
+                format!("{name:?}: must be a non-empty column name without commas, quotes or line breaks"),
+            ));
+        } else if ["t", "dt", "kinetic_energy"].contains(&name) {
+            is.push((
+                at("name"),
+                format!("\"{name}\" is reserved (a timeseries.csv column): choose another"),
+            ));
+        } else if !names.insert(name.to_string()) {
+            is.push((
+                at("name"),
+                format!("\"{name}\" is used by two probes: names must be unique"),
+            ));
+        }
+        let mut within = |field: &str, v: f64, lo: f64, hi: f64, what: &str| {
+            if !(v.is_finite() && v >= lo - tol && v <= hi + tol) {
+                is.push((
+                    at(field),
+                    format!("{v}: outside the tank: {what} must lie in [{lo}, {hi}] (m)"),
+                ));
+            }
+        };
+        match *p {
+            Probe::Pressure { x, y, radius, .. } => {
+                within("x", x, 0.0, w, "x");
+                within("y", y, 0.0, h, "y");
+                if !finite_positive(radius) {
+                    is.push((
+                        at("radius"),
+                        format!("{radius}: must be a positive number (m)"),
+                    ));
+                }
+            }
+            Probe::Height { x, .. } => within("x", x, 0.0, w, "x"),
+            Probe::Front { floor_y, band, .. } => {
+                within("floor_y", floor_y, 0.0, h, "floor_y");
+                if let Some(b) = band {
+                    if !finite_positive(b) {
+                        is.push((at("band"), format!("{b}: must be a positive number (m)")));
+                    }
+                }
+            }
+            Probe::WallPressure { x, y, size, .. } => {
+                within("x", x, 0.0, w, "x");
+                within("y", y, 0.0, h, "y");
+                if !finite_positive(size) {
+                    is.push((at("size"), format!("{size}: must be a positive number (m)")));
+                } else if finite_positive(l)
+                    && x.is_finite()
+                    && y.is_finite()
+                    && !wall_sensor_sees_a_wall(w, h, l, x, y, size)
+                {
+                    is.push((
+                        at("x"),
+                        format!(
+                            "{x}: the sensor at ({x}, {y}) of size {size} covers no wall particle: x must be a side wall face (0 or tank_width = {w}, within one spacing), or y the floor (0, within size/2)"
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+}
+
+/// Whether a `wall_pressure` probe would average at least one wall particle of
+/// the tank `add_tank_walls` builds (same lattice, same test as the probe).
+fn wall_sensor_sees_a_wall(w: f64, h: f64, l: f64, x: f64, y: f64, size: f64) -> bool {
+    let nx = (w / l + 1e-9).round();
+    let ny = (h / l + 1e-9).round();
+    let covers = |q: [f64; 2]| (q[0] - x).abs() < 1.5 * l && (q[1] - y).abs() <= 0.5 * size;
+    // Side columns: rows j = -1 .. ny-1; floor row: columns i = -1 .. nx.
+    let near_row = |c: f64, lo: f64, hi: f64| -> f64 { ((c / l) - 0.5).round().clamp(lo, hi) };
+    let j = near_row(y, -1.0, ny - 1.0);
+    let side = [-0.5 * l, (nx + 0.5) * l]
+        .iter()
+        .any(|&cx| covers([cx, (j + 0.5) * l]));
+    let i = near_row(x, -1.0, nx);
+    side || covers([(i + 0.5) * l, -0.5 * l])
+}
+
+/// Things that run but may not be what was meant.
+fn warnings(c: &Case) -> Issues {
+    let g = &c.geometry;
+    let l = g.spacing;
+    let mut ws = Issues::new();
+    for (field, len, line) in [
+        ("tank_width", g.tank_width, "the right wall layer"),
+        ("tank_height", g.tank_height, "the top of the side walls"),
+    ] {
+        let k = len / l;
+        if (k - k.round()).abs() > 1e-6 {
+            let n = (k + 1e-9).round();
+            let (placed, meant) = if field == "tank_width" {
+                ((n + 0.5) * l, len + 0.5 * l)
+            } else {
+                (n * l, len)
+            };
+            ws.push((
+                key(&["geometry", field]),
+                format!(
+                    "{len} m is {k:.4} spacings (L = {l} m), not a whole number: {line} lands at {placed:.6} m instead of {meant:.6} m; choose a spacing that divides the tank"
+                ),
+            ));
+        }
     }
     for (k, b) in g.fluid.iter().enumerate() {
-        let inside = b.origin[0] >= -1e-12
-            && b.origin[1] >= -1e-12
-            && b.origin[0] + b.size[0] <= g.tank_width + 1e-9
-            && b.origin[1] + b.size[1] <= g.tank_height + 1e-9;
-        if !inside || b.size[0] <= 0.0 || b.size[1] <= 0.0 {
-            return Err(format!(
-                "geometry.fluid[{k}]: block at {:?} of size {:?} must have positive size and lie inside the tank [0, {}] × [0, {}]",
-                b.origin, b.size, g.tank_width, g.tank_height
+        let (nx, ny) = (cells(b.size[0], l), cells(b.size[1], l));
+        let whole = |len: f64| ((len / l) - (len / l).round()).abs() <= 1e-6;
+        if !(whole(b.size[0]) && whole(b.size[1])) {
+            ws.push((
+                vec![
+                    Seg::Key("geometry".into()),
+                    Seg::Key("fluid".into()),
+                    Seg::Index(k),
+                    Seg::Key("size".into()),
+                ],
+                format!(
+                    "{:?} is not a whole number of spacings (L = {l} m): filled with {nx} × {ny} particles, {} m × {} m",
+                    b.size,
+                    nx * l,
+                    ny * l
+                ),
             ));
         }
     }
-    let needed = c.solver.re_lap_factor.ceil() as usize;
-    if let Some(layers) = g.dummy_layers {
-        if layers + 1 < needed {
-            return Err(format!(
-                "geometry.dummy_layers = {layers}: the Laplacian radius {} L needs at least {} dummy layers",
-                c.solver.re_lap_factor,
-                needed - 1
-            ));
-        }
+    let frames = c.time.end / c.time.frame_interval;
+    if frames > 1.0e5 {
+        ws.push((
+            key(&["time", "frame_interval"]),
+            format!(
+                "{}: the run would write about {frames:.0} frames",
+                c.time.frame_interval
+            ),
+        ));
     }
-    let mut names = std::collections::HashSet::new();
-    for p in &c.probes {
-        if !names.insert(p.name().to_string()) || ["t", "dt", "kinetic_energy"].contains(&p.name())
-        {
-            return Err(format!(
-                "probes: name '{}' is used twice or reserved",
-                p.name()
-            ));
-        }
-    }
-    Ok(())
+    ws
 }
 
 impl Case {
@@ -199,11 +1012,12 @@ impl Case {
         self.geometry.spacing *= f;
     }
 
-    /// Dummy layers in use.
+    /// Dummy layers in use: `geometry.dummy_layers`, by default ceil(re_lap_factor)
+    /// (4), or more if the number-density radius needs more.
     pub fn dummy_layers(&self) -> usize {
-        self.geometry
-            .dummy_layers
-            .unwrap_or(self.solver.re_lap_factor.ceil() as usize)
+        self.geometry.dummy_layers.unwrap_or_else(|| {
+            (self.solver.re_lap_factor.ceil() as usize).max(dummy_layers_needed(&self.solver))
+        })
     }
 
     /// Builds the particles: fluid blocks, then the walls.
@@ -241,15 +1055,328 @@ impl Case {
 mod tests {
     use super::*;
 
+    const GOOD: &str = r#"name = "t"
+[geometry]
+tank_width = 1.0
+tank_height = 1.2
+spacing = 0.1
+
+[[geometry.fluid]]
+origin = [0.0, 0.0]
+size = [1.0, 0.5]
+
+[time]
+end = 0.1
+dt_max = 1e-3
+
+[[probes]]
+kind = "pressure"
+name = "p"
+x = 0.5
+y = 0.1
+radius = 0.2
+
+[[probes]]
+kind = "wall_pressure"
+name = "w"
+x = 1.0
+y = 0.2
+size = 0.1
+"#;
+
+    fn parse(text: &str, overrides: &[&str]) -> Result<Loaded, CaseError> {
+        let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+        parse_str(text, "case.toml", &o, 1.0)
+    }
+
+    fn err(text: &str, overrides: &[&str]) -> String {
+        parse(text, overrides).expect_err("must be refused").0
+    }
+
+    #[test]
+    fn the_good_case_and_the_shipped_cases_pass() {
+        let l = parse(GOOD, &[]).expect("good case");
+        assert!(l.warnings.is_empty(), "{:?}", l.warnings);
+        for name in ["hydrostatic_a1", "dam_break_single", "dam_break_ko"] {
+            let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("../../cases")
+                .join(format!("{name}.toml"));
+            let l = load_scaled(&path, &[], 1.0).expect(name);
+            assert!(l.warnings.is_empty(), "{name}: {:?}", l.warnings);
+        }
+    }
+
     #[test]
     fn overrides_replace_and_add_keys() {
-        let mut t: toml::Table = toml::from_str("[time]\nend = 1.0\n").unwrap();
+        let mut t: toml::Table = toml::from_str("[time]\nend = 1.0\n[[b]]\nx = 1\n").unwrap();
         apply_override(&mut t, "time.end=2.5").unwrap();
         apply_override(&mut t, "solver.gradient=conservative").unwrap();
         apply_override(&mut t, "solver.collision.enabled=true").unwrap();
+        apply_override(&mut t, "b[0].x=3").unwrap();
         assert_eq!(t["time"]["end"].as_float(), Some(2.5));
         assert_eq!(t["solver"]["gradient"].as_str(), Some("conservative"));
         assert_eq!(t["solver"]["collision"]["enabled"].as_bool(), Some(true));
-        assert!(apply_override(&mut t, "no_equals_sign").is_err());
+        assert_eq!(t["b"][0]["x"].as_integer(), Some(3));
+        for bad in [
+            "no_equals_sign",
+            "=1",
+            "time..end=1",
+            "time.end.x=1",
+            "b[3].x=1",
+            "b.x=1",
+            "time[0]=1",
+            "time.end=[1,",
+        ] {
+            assert!(apply_override(&mut t, bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn unknown_keys_get_a_suggestion_and_a_line() {
+        let text = GOOD.replace("spacing = 0.1", "spacng = 0.1\nspacing = 0.1");
+        let e = err(&text, &[]);
+        assert!(e.starts_with("case.toml:5: geometry.spacng: unknown key `spacng` in [geometry]; did you mean `spacing`?"), "{e}");
+        let e = err(GOOD, &["solver.gamam=0.1"]);
+        assert!(
+            e.contains("--set solver.gamam=0.1") && e.contains("did you mean `gamma`?"),
+            "{e}"
+        );
+        let e = err(GOOD, &["solvr.gamma=0.1"]);
+        assert!(e.contains("did you mean `solver`?"), "{e}");
+        let e = err(&GOOD.replace("radius = 0.2", "radus = 0.2"), &[]);
+        assert!(
+            e.contains("probes[0].radus") && e.contains("`radius`"),
+            "{e}"
+        );
+        let e = err(&GOOD.replace("\"pressure\"", "\"presure\""), &[]);
+        assert!(
+            e.contains("probes[0].kind") && e.contains("\"pressure\"?"),
+            "{e}"
+        );
+        let e = err(GOOD, &["solver.gradient=conservativ"]);
+        assert!(e.contains("did you mean \"conservative\"?"), "{e}");
+    }
+
+    #[test]
+    fn wrong_types_and_missing_keys_name_the_key() {
+        let e = err(&GOOD.replace("end = 0.1", "end = \"soon\""), &[]);
+        assert!(
+            e.starts_with(
+                "case.toml:12: time.end: wrong type: found string \"soon\", expected f64"
+            ),
+            "{e}"
+        );
+        let e = err(GOOD, &["time.end=abc"]);
+        assert!(
+            e.contains("--set time.end=abc") && e.contains("expected f64"),
+            "{e}"
+        );
+        let e = err(&GOOD.replace("spacing = 0.1\n", ""), &[]);
+        assert!(
+            e.starts_with("case.toml:2: geometry: missing required key `spacing` in [geometry]"),
+            "{e}"
+        );
+        let e = err("name = \"x\"\n", &[]);
+        assert!(e.contains("missing the required table [geometry]"), "{e}");
+    }
+
+    #[test]
+    fn impossible_values_are_all_listed() {
+        let text = GOOD
+            .replace("spacing = 0.1", "spacing = -0.1")
+            .replace("end = 0.1", "end = 0");
+        let e = err(&text, &[]);
+        assert!(
+            e.contains("case.toml:5: geometry.spacing: -0.1: must be a positive number"),
+            "{e}"
+        );
+        assert!(
+            e.contains("case.toml:12: time.end: 0: must be a positive number"),
+            "{e}"
+        );
+        let e = err(GOOD, &["physics.density=0"]);
+        assert!(
+            e.contains("--set physics.density=0: 0: must be a positive"),
+            "{e}"
+        );
+        let e = err(GOOD, &["time.dt_max=-1"]);
+        assert!(
+            e.contains("--set time.dt_max=-1: -1: must be a positive number of seconds"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn geometry_and_probe_checks() {
+        let e = err(GOOD, &["geometry.fluid[0].size=[1.0, 2.0]"]);
+        assert!(
+            e.contains("geometry.fluid[0]") && e.contains("outside the tank"),
+            "{e}"
+        );
+        let two = format!("{GOOD}\n[[geometry.fluid]]\norigin = [0.5, 0.4]\nsize = [0.2, 0.2]\n");
+        let e = err(&two, &[]);
+        assert!(
+            e.contains("geometry.fluid[1]: overlaps geometry.fluid[0]"),
+            "{e}"
+        );
+        let e = err(GOOD, &["probes[0].y=5"]);
+        assert!(
+            e.contains("--set probes[0].y=5: 5: outside the tank"),
+            "{e}"
+        );
+        let e = err(GOOD, &["probes[1].x=0.5", "probes[1].y=0.6"]);
+        assert!(e.contains("covers no wall particle"), "{e}");
+        assert!(parse(GOOD, &["probes[1].x=0.5", "probes[1].y=0.0"]).is_ok());
+        let e = err(GOOD, &["geometry.dummy_layers=1"]);
+        assert!(e.contains("at least 3 dummy layers"), "{e}");
+        let e = err(GOOD, &["probes[1].name=p"]);
+        assert!(e.contains("used by two probes"), "{e}");
+        let e = err(GOOD, &["geometry.spacing=1e-6"]);
+        assert!(e.contains("particles, more than"), "{e}");
+        let l = parse(GOOD, &["geometry.spacing=0.15"]).expect("runs");
+        assert_eq!(l.warnings.len(), 2, "{:?}", l.warnings);
+        assert!(
+            l.warnings[0].contains("geometry.tank_width"),
+            "{:?}",
+            l.warnings
+        );
+    }
+
+    #[test]
+    fn syntax_errors_and_bad_bytes_give_a_line() {
+        let e = err("name = \"x\n[geometry]\n", &[]);
+        assert!(
+            e.starts_with("case.toml:1:") && e.contains("not valid TOML"),
+            "{e}"
+        );
+        let e = parse_bytes(b"name = \"x\"\n\xff\xfe", "c.toml", &[], 1.0)
+            .expect_err("bytes")
+            .0;
+        assert!(e.starts_with("c.toml:2: not UTF-8"), "{e}");
+    }
+
+    #[test]
+    fn suggestions() {
+        let known: Vec<String> = ["gamma", "gradient", "kernel"].map(String::from).to_vec();
+        assert_eq!(nearest("gamam", &known), Some("gamma"));
+        assert_eq!(nearest("GRADIENT", &known), Some("gradient"));
+        assert_eq!(nearest("zzzzzzzz", &known), None);
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+    }
+
+    mod fuzz {
+        use super::*;
+        use proptest::prelude::*;
+
+        /// Lines of a valid case and fragments that break it in many ways.
+        const FRAGMENTS: &[&str] = &[
+            "[geometry]",
+            "[[geometry.fluid]]",
+            "[[probes]]",
+            "[time]",
+            "[solver]",
+            "[solver.collision]",
+            "[physics]",
+            "[output]",
+            "name = \"x\"",
+            "spacing = 0.1",
+            "spacing = -1",
+            "spacing = 0",
+            "spacing = nan",
+            "spacing = inf",
+            "spacing = 1e-300",
+            "tank_width = 1e300",
+            "tank_height = -0.0",
+            "dummy_layers = 18446744073709551615",
+            "dummy_layers = -1",
+            "origin = [0.0, 0.0]",
+            "size = [1e308, 1e308]",
+            "size = []",
+            "size = [1, 2, 3]",
+            "kind = \"height\"",
+            "kind = \"front\"",
+            "kind = \"wall_pressure\"",
+            "x = 1",
+            "y = \"a\"",
+            "radius = 0.0",
+            "band = -1",
+            "end = 1e-320",
+            "dt_max = 0",
+            "re_lap_factor = 1e308",
+            "re_factor = nan",
+            "gamma = 2",
+            "cutoff = 1.0",
+            "ppe_max_iterations = 0",
+            "gravity = [0, -9.81]",
+            "gravity = [nan, 1]",
+            "hydrostatic_report = \"yes\"",
+            "= 1",
+            "[",
+            "]]",
+            "\"",
+            "'''",
+            "a.b.c = 1",
+            "x = { y = 1 }",
+            "probes = 3",
+            "geometry = []",
+            "fluid = [{origin=[0,0], size=[1,1]}]",
+            "\u{0}",
+            "é = 1",
+            "1979-05-27T07:32:00Z",
+        ];
+
+        fn case_text() -> impl Strategy<Value = String> {
+            let good: Vec<String> = GOOD.lines().map(String::from).collect();
+            let frag = prop::sample::select(FRAGMENTS);
+            (
+                Just(good),
+                prop::collection::vec((0usize..40, frag, 0u8..4), 0..8),
+            )
+                .prop_map(|(mut lines, edits)| {
+                    for (at, f, op) in edits {
+                        let at = at % (lines.len() + 1);
+                        match op {
+                            0 => lines.insert(at, f.to_string()),
+                            1 if at < lines.len() => lines[at] = f.to_string(),
+                            2 if at < lines.len() => {
+                                lines.remove(at);
+                            }
+                            _ => {
+                                if let Some(line) = lines.get_mut(at) {
+                                    let cut = line.len() / 2;
+                                    if line.is_char_boundary(cut) {
+                                        line.truncate(cut);
+                                    }
+                                }
+                            }
+                        }
+                    }
+                    lines.join("\n")
+                })
+        }
+
+        proptest! {
+            #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
+
+            #[test]
+            fn mutated_cases_never_panic(text in case_text(), scale in prop::sample::select(vec![1.0, 8.0, 0.5, 1e-9, f64::NAN])) {
+                let _ = parse_str(&text, "f.toml", &[], scale);
+            }
+
+            #[test]
+            fn arbitrary_text_never_panics(text in "\\PC{0,200}") {
+                let _ = parse_str(&text, "f.toml", &[], 1.0);
+            }
+
+            #[test]
+            fn arbitrary_bytes_never_panic(bytes in prop::collection::vec(any::<u8>(), 0..300)) {
+                let _ = parse_bytes(&bytes, "f.toml", &[], 1.0);
+            }
+
+            #[test]
+            fn arbitrary_overrides_never_panic(o in "[a-z_.\\[\\]0-9]{0,30}=[ -~]{0,20}") {
+                let _ = parse_str(GOOD, "f.toml", &[o], 1.0);
+            }
+        }
     }
 }

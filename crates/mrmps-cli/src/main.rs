@@ -11,8 +11,9 @@ use std::process::ExitCode;
 
 /// Multi-resolution MPS solver for 2D free-surface flows.
 ///
-/// Exit codes: 0 success, 2 bad input (case file or arguments), 3 the run failed
-/// (instability or pressure solve), 1 other errors (I/O).
+/// Exit codes: 0 success, 2 bad input (case file, arguments, output directory,
+/// checkpoint), 3 the run failed (instability or pressure solve), 130 / 143
+/// interrupted by SIGINT / SIGTERM (a checkpoint was written), 1 other errors (I/O).
 #[derive(Parser)]
 #[command(name = "mrmps", version, about, long_about)]
 struct Cli {
@@ -41,6 +42,33 @@ enum Command {
         /// Override any key of the case file, e.g. --set solver.gamma=0.05 --set time.courant=0.1.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         overrides: Vec<String>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+        /// Write PNG plots into DIR/plots when the run ends.
+        #[arg(long)]
+        plot: bool,
+        /// Write DIR/checkpoint.bin every SECONDS of simulated time (and at the end),
+        /// for `mrmps resume`.
+        #[arg(long, value_name = "SECONDS")]
+        checkpoint_every: Option<f64>,
+    },
+    /// Continue a run from DIR/checkpoint.bin (written by --checkpoint-every or on
+    /// Ctrl-C / SIGTERM).
+    ///
+    /// Appends to timeseries.csv and frames.pvd (rows and frames after the
+    /// checkpoint are dropped first) and rewrites summary.json. The state is
+    /// restored exactly: the result is the same, bit for bit, as a run that never
+    /// stopped.
+    Resume {
+        /// A run directory holding checkpoint.bin.
+        dir: PathBuf,
+        /// New end time in seconds [default: the case's time.end].
+        #[arg(long)]
+        end_time: Option<f64>,
+        /// Checkpoint interval in simulated seconds [default: the run's own].
+        #[arg(long, value_name = "SECONDS")]
+        checkpoint_every: Option<f64>,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
@@ -86,24 +114,30 @@ fn main() -> ExitCode {
             mut overrides,
             quiet,
             plot,
+            checkpoint_every,
         } => {
             if let Some(t) = end_time {
-                overrides.push(format!("time.end={t}"));
+                if !(t > 0.0 && t.is_finite()) {
+                    eprintln!("error: --end-time {t}: must be a positive number of seconds");
+                    return ExitCode::from(2);
+                }
+                overrides.push(format!("time.end={t:?}"));
             }
-            let mut c = match case::load(&case, &overrides) {
+            if let Err(e) = check_checkpoint_every(checkpoint_every) {
+                eprintln!("error: {e}");
+                return ExitCode::from(2);
+            }
+            let loaded = match case::load_scaled(&case, &overrides, spacing_scale.unwrap_or(1.0)) {
                 Ok(c) => c,
                 Err(e) => {
                     eprintln!("error: {e}");
                     return ExitCode::from(2);
                 }
             };
-            if let Some(f) = spacing_scale {
-                if !(f > 0.0 && f.is_finite()) {
-                    eprintln!("error: --spacing-scale {f}: must be a positive number");
-                    return ExitCode::from(2);
-                }
-                c.scale_spacing(f);
+            for w in &loaded.warnings {
+                eprintln!("warning: {w}");
             }
+            let c = loaded.case;
             let dir = out.unwrap_or_else(|| PathBuf::from("runs").join(&c.name));
             if !quiet {
                 eprintln!(
@@ -114,35 +148,28 @@ fn main() -> ExitCode {
                     dir.display()
                 );
             }
-            let code = match run::run(&c, &dir, quiet) {
-                Ok(run::Outcome::Completed) => {
-                    if !quiet {
-                        eprintln!(
-                            "mrmps: completed; summary in {}",
-                            dir.join("summary.json").display()
-                        );
-                    }
-                    ExitCode::SUCCESS
-                }
-                Ok(run::Outcome::Failed(e)) => {
-                    eprintln!(
-                        "error: run failed: {e}\n(last state written to {})",
-                        dir.display()
-                    );
-                    ExitCode::from(3)
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    return ExitCode::from(1);
-                }
+            let opts = run::Options {
+                quiet,
+                checkpoint_every,
             };
-            if plot {
-                if let Err(e) = plot::plot_run(&dir) {
-                    eprintln!("error: plotting: {e}");
-                    return ExitCode::from(1);
-                }
+            finish(run::run(&c, &dir, &opts), &dir, quiet, plot)
+        }
+        Command::Resume {
+            dir,
+            end_time,
+            checkpoint_every,
+            quiet,
+            plot,
+        } => {
+            if let Err(e) = check_checkpoint_every(checkpoint_every) {
+                eprintln!("error: {e}");
+                return ExitCode::from(2);
             }
-            code
+            let opts = run::Options {
+                quiet,
+                checkpoint_every,
+            };
+            finish(run::resume(&dir, end_time, &opts), &dir, quiet, plot)
         }
         Command::Plot { dir } => match plot::plot_run(&dir) {
             Ok(files) => {
@@ -160,4 +187,53 @@ fn main() -> ExitCode {
             validate::command(&validate::Options { dir, compare, kind })
         }
     }
+}
+
+/// `--checkpoint-every` must be a positive number of seconds.
+fn check_checkpoint_every(every: Option<f64>) -> Result<(), String> {
+    match every {
+        Some(t) if !(t > 0.0 && t.is_finite()) => Err(format!(
+            "--checkpoint-every {t}: must be a positive number of seconds"
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// Reports how `run` / `resume` ended, plots if asked, and gives the exit code.
+fn finish(
+    result: Result<run::Outcome, run::RunError>,
+    dir: &std::path::Path,
+    quiet: bool,
+    plot: bool,
+) -> ExitCode {
+    let outcome = match result {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(e.exit_code());
+        }
+    };
+    match &outcome {
+        run::Outcome::Completed if !quiet => eprintln!(
+            "mrmps: completed; summary in {}",
+            dir.join("summary.json").display()
+        ),
+        run::Outcome::Completed => {}
+        run::Outcome::Failed(reason) => eprintln!(
+            "error: run failed: {reason}\n(last state written to {})",
+            dir.display()
+        ),
+        run::Outcome::Interrupted(_) => eprintln!(
+            "mrmps: interrupted; checkpoint in {}: continue with `mrmps resume {}`",
+            dir.join(run::CHECKPOINT).display(),
+            dir.display()
+        ),
+    }
+    if plot {
+        if let Err(e) = plot::plot_run(dir) {
+            eprintln!("error: plotting: {e}");
+            return ExitCode::from(1);
+        }
+    }
+    ExitCode::from(outcome.exit_code())
 }

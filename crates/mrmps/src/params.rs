@@ -80,7 +80,9 @@ pub enum DummyPressure {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Collision {
-    /// On or off.
+    /// On or off. On by default: it never acts in a still tank (no pair comes
+    /// within 0.5 L; A1 identical with and without), and without it the coarse
+    /// dam break loses a particle through the floor at 1.38 s (docs/VALIDATION.md).
     pub enabled: bool,
     /// Pairs closer than `distance`·(L_i + L_j)/2 collide.
     pub distance: f64,
@@ -91,9 +93,31 @@ pub struct Collision {
 impl Default for Collision {
     fn default() -> Self {
         Self {
-            enabled: false,
+            enabled: true,
             distance: 0.5,
             restitution: 0.2,
+        }
+    }
+}
+
+/// Particle shifting (stabilizers/shifting.rs), off by default.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Shifting {
+    /// On or off.
+    pub enabled: bool,
+    /// A of δr = −A L |u| Δt G (Lind et al. 2012 use 1-6).
+    pub coefficient: f64,
+    /// Largest shift per step in spacings.
+    pub max_shift: f64,
+}
+
+impl Default for Shifting {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            coefficient: 2.0,
+            max_shift: 0.1,
         }
     }
 }
@@ -173,6 +197,8 @@ pub struct SolverParams {
     pub collision: Collision,
     /// Lattice-restoring pair force.
     pub pair_stabilizer: PairStabilizer,
+    /// Particle shifting.
+    pub shifting: Shifting,
 }
 
 impl Default for SolverParams {
@@ -195,6 +221,7 @@ impl Default for SolverParams {
             ppe_max_iterations: 20_000,
             collision: Collision::default(),
             pair_stabilizer: PairStabilizer::default(),
+            shifting: Shifting::default(),
         }
     }
 }

@@ -21,7 +21,7 @@ use crate::particles::{Kind, Particles};
 use crate::pressure::assemble::PpeCoefficients;
 use crate::pressure::{assemble_ppe, solve_pcg, SolveStats};
 use crate::reference::ReferenceValues;
-use crate::stabilizers::{collide, pair_stabilizer_acceleration};
+use crate::stabilizers::{collide, pair_stabilizer_acceleration, shift_displacements, ShiftInputs};
 use crate::surface::{asymmetry, SurfaceTest};
 use std::time::Instant;
 
@@ -349,6 +349,29 @@ impl Simulation {
                 let du = dt * (-grad[i][d] / rho + stab[i][d]);
                 p.vel[i][d] = vel_star[i][d] + du;
                 p.pos[i][d] = pos_star[i][d] + dt * du;
+            }
+        }
+        // Particle shifting at r^{k+1}, with the flags of this step (the list's
+        // skin covers the extra 0.1 L at most).
+        if self.solver.shifting.enabled {
+            let shift = shift_displacements(
+                ShiftInputs {
+                    pos: &p.pos,
+                    vel: &p.vel,
+                    kind: &p.kind,
+                    spacing: &p.spacing,
+                    free_surface: &free_surface,
+                },
+                &list,
+                k,
+                r.re,
+                r.n0,
+                dt,
+                &self.solver.shifting,
+            );
+            for (q, s) in p.pos.iter_mut().zip(&shift) {
+                q[0] += s[0];
+                q[1] += s[1];
             }
         }
         p.pressure = pressure;

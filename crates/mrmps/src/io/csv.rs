@@ -58,6 +58,47 @@ impl CsvWriter {
         })
     }
 
+    /// Opens an existing CSV file to resume a run from a checkpoint at time
+    /// `t_max`: rows whose first value is greater than `t_max` (written after
+    /// the checkpoint), rows that do not parse and an unterminated last line
+    /// are dropped, the rest is kept as it is, then the file is opened for
+    /// appending. The header must list exactly `columns` (else `InvalidData`).
+    /// The file is rewritten atomically, and only when something is dropped.
+    pub fn resume_at(path: &Path, columns: &[String], t_max: f64) -> io::Result<Self> {
+        header_line(path, columns)?;
+        let text = fs::read_to_string(path)?;
+        let found = first_data_line(&text).map(split_header);
+        if found.as_deref() != Some(columns) {
+            return Err(invalid_data(
+                path,
+                format!("header is {found:?}, expected {columns:?}"),
+            ));
+        }
+        let mut kept = String::with_capacity(text.len());
+        let mut header_seen = false;
+        for line in text.split_inclusive('\n') {
+            if !line.ends_with('\n') {
+                break; // a line cut short by a crash
+            }
+            let l = line.trim();
+            let keep = if l.is_empty() || l.starts_with('#') {
+                true
+            } else if !header_seen {
+                header_seen = true;
+                true
+            } else {
+                parse_row(l, columns.len()).is_ok_and(|row| row[0] <= t_max)
+            };
+            if keep {
+                kept.push_str(line);
+            }
+        }
+        if kept.len() != text.len() {
+            super::write_file_atomic(path, kept.as_bytes())?;
+        }
+        Self::append(path, columns)
+    }
+
     /// Writes one row and flushes it. Fails with `InvalidInput` if the row
     /// length differs from the number of columns. Values are written in
     /// Rust's shortest round-trip form (`NaN`, `inf` for non-finite values).
@@ -198,6 +239,32 @@ mod tests {
         w.write_row(&[1.0, 3.0]).expect("row");
         let (_, rows) = read_csv(&path).expect("read");
         assert_eq!(rows, vec![vec![0.0, 1.0], vec![1.0, 3.0]]);
+    }
+
+    #[test]
+    fn resume_drops_rows_after_the_checkpoint() {
+        let tmp = TempDir::new("resume.csv");
+        let path = tmp.file("resume.csv");
+        let c = cols(&["t", "p"]);
+        let mut w = CsvWriter::create(&path, &c).expect("create");
+        for k in 0..6 {
+            w.write_row(&[k as f64 * 0.1, k as f64]).expect("row");
+        }
+        drop(w);
+        let mut f = OpenOptions::new().append(true).open(&path).expect("open");
+        f.write_all(b"0.6,6").expect("partial");
+        drop(f);
+        assert!(CsvWriter::resume_at(&path, &cols(&["t"]), 0.3).is_err());
+        let mut w = CsvWriter::resume_at(&path, &c, 0.30000000000000004).expect("resume");
+        w.write_row(&[0.35, 9.0]).expect("row");
+        let (_, rows) = read_csv(&path).expect("read");
+        let t: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+        assert_eq!(t, vec![0.0, 0.1, 0.2, 0.30000000000000004, 0.35]);
+        // Nothing to drop: the file is kept as it is.
+        drop(w);
+        let before = fs::read_to_string(&path).expect("text");
+        drop(CsvWriter::resume_at(&path, &c, 1.0).expect("resume"));
+        assert_eq!(fs::read_to_string(&path).expect("text"), before);
     }
 
     #[test]

@@ -7,6 +7,7 @@
 //! (write to a temporary sibling, flush, sync, rename), so a killed process
 //! never leaves a truncated file behind.
 
+pub mod checkpoint;
 pub mod csv;
 pub mod pvd;
 pub mod vtu;
@@ -25,6 +26,13 @@ fn tmp_path(path: &Path) -> PathBuf {
     let mut name = path.file_name().unwrap_or_default().to_os_string();
     name.push(".tmp");
     path.with_file_name(name)
+}
+
+/// Replaces `path` atomically with `bytes` (temporary sibling, sync, rename), for
+/// front-end files such as summaries: a killed process leaves the old file or
+/// the new one, never a truncated one.
+pub fn write_file_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    write_atomic(path, |out| out.write_all(bytes))
 }
 
 /// Writes a file atomically: `fill` writes the contents into a buffered

@@ -1,9 +1,11 @@
 //! Stabilisers the paper does not describe but a still tank needs
 //! (METHOD.md §2b, docs/STABILITY.md): particle collision and the
-//! lattice-restoring pair force.
+//! lattice-restoring pair force, and particle shifting.
 
 pub mod collision;
 pub mod pair_force;
+pub mod shifting;
 
 pub use collision::collide;
 pub use pair_force::pair_stabilizer_acceleration;
+pub use shifting::{shift_displacements, ShiftInputs};

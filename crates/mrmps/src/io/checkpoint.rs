@@ -1,0 +1,556 @@
+//! Checkpoints: everything needed to continue a run exactly where it stopped.
+//!
+//! A checkpoint holds the whole particle state, the clock of the [`Simulation`]
+//! (`time`, `step_count`, `dt`, `dt_max`, `timers`), the case file as run (TOML text,
+//! which the front end parses again to rebuild the parameters) and the front end's
+//! loop state ([`RunLoopState`]). Restoring it and stepping on gives the same state,
+//! bit for bit, as never having stopped: the step depends on nothing else (the
+//! reference values are recomputed from the spacing and the solver parameters, and
+//! the neighbour lists are rebuilt every step). Should [`Simulation`] gain state
+//! that the step reads, it must be added here: the test
+//! `restart_is_exact_bit_for_bit` fails until it is.
+//!
+//! # Format (version 1)
+//!
+//! Little-endian throughout:
+//!
+//! | offset | size | content |
+//! | --- | --- | --- |
+//! | 0 | 8 | magic `MRMPSCKP` |
+//! | 8 | 4 | format version, u32 (1) |
+//! | 12 | 8 | payload length in bytes, u64 |
+//! | 20 | 4 | CRC-32 (IEEE) of the payload, u32 |
+//! | 24 | … | payload |
+//!
+//! The payload, in order: the writing library's version (string), `time` f64,
+//! `step_count` u64, `dt` f64, `dt_max` f64, the four phase timers f64, the
+//! particle count n u64, then the arrays `pos` (2n f64, x y interleaved), `vel`
+//! (2n f64), `pressure` (n f64), `kind` (n u8), `spacing` (n f64), `wall_ref`
+//! (n u32), `number_density` (n f64), `free_surface` (n u8, 0/1), the case TOML
+//! (string), and the loop state (`next_row`, `next_frame`, `next_checkpoint`,
+//! `checkpoint_every` f64, `frames_written`, `ppe_iterations_sum`,
+//! `ppe_iterations_max` u64, `wall_seconds` f64). A string is a u64 byte length
+//! and UTF-8 bytes.
+//!
+//! A file shorter or longer than its header says is reported as truncated (or
+//! trailing data), a payload whose CRC differs as corrupt.
+//!
+//! The arrays are written by hand rather than through serde and a format crate:
+//! the state types ([`Particles`], [`PhaseTimes`], [`Kind`]) carry no serde
+//! derives, the layout is a handful of flat arrays, and a format fixed here does
+//! not change when a dependency does. f64 values are stored as their bit patterns
+//! (`to_le_bytes`), so NaN payloads and signed zeros survive.
+
+use super::{invalid_data, write_atomic};
+use crate::error::SimError;
+use crate::params::{Physics, SolverParams, TimeParams};
+use crate::particles::{Kind, Particles};
+use crate::step::{PhaseTimes, Simulation};
+use std::fs;
+use std::io::{self, Write};
+use std::path::Path;
+
+/// The first eight bytes of every checkpoint file.
+pub const MAGIC: &[u8; 8] = b"MRMPSCKP";
+/// The format version this build writes and reads.
+pub const VERSION: u32 = 1;
+const HEADER_LEN: usize = 24;
+
+/// The front end's time-loop state, stored so that a resumed run writes its
+/// outputs on the same schedule. The library does not interpret it.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RunLoopState {
+    /// Simulated time of the next timeseries row [s].
+    pub next_row: f64,
+    /// Simulated time of the next frame [s].
+    pub next_frame: f64,
+    /// Simulated time of the next checkpoint [s] (infinite: none planned).
+    pub next_checkpoint: f64,
+    /// Checkpoint interval [s] (0: no periodic checkpoints).
+    pub checkpoint_every: f64,
+    /// Frames written so far (the next frame's number).
+    pub frames_written: u64,
+    /// Sum of PPE iterations over all steps so far.
+    pub ppe_iterations_sum: u64,
+    /// Largest PPE iteration count of a step so far.
+    pub ppe_iterations_max: u64,
+    /// Wall-clock seconds spent so far, over all sessions of the run.
+    pub wall_seconds: f64,
+}
+
+/// The part of a [`Simulation`] that changes as it runs.
+#[derive(Debug, Clone)]
+pub struct SimState {
+    /// The particles.
+    pub particles: Particles,
+    /// Simulated time [s].
+    pub time: f64,
+    /// Steps taken.
+    pub step_count: u64,
+    /// The next time step [s].
+    pub dt: f64,
+    /// The time-step ceiling [s].
+    pub dt_max: f64,
+    /// Phase timers.
+    pub timers: PhaseTimes,
+}
+
+impl SimState {
+    /// Rebuilds a simulation with this state and the given parameters (those of
+    /// the case stored with it). The particle state, clock and timers are those
+    /// saved, exactly.
+    pub fn restore(
+        self,
+        physics: Physics,
+        solver: SolverParams,
+        time_params: TimeParams,
+        domain: [[f64; 2]; 2],
+    ) -> Result<Simulation, SimError> {
+        let SimState {
+            mut particles,
+            time,
+            step_count,
+            dt,
+            dt_max,
+            timers,
+        } = self;
+        let number_density = std::mem::take(&mut particles.number_density);
+        let mut sim = Simulation::new(particles, physics, solver, time_params, domain)?;
+        sim.particles.number_density = number_density;
+        sim.time = time;
+        sim.step_count = step_count;
+        sim.dt = dt;
+        sim.dt_max = dt_max;
+        sim.timers = timers;
+        Ok(sim)
+    }
+}
+
+/// A decoded checkpoint.
+#[derive(Debug, Clone)]
+pub struct Checkpoint {
+    /// Version of the library that wrote it.
+    pub written_by: String,
+    /// The simulation state.
+    pub state: SimState,
+    /// The case as run (TOML text).
+    pub case_toml: String,
+    /// The front end's loop state.
+    pub run_loop: RunLoopState,
+}
+
+/// Serialises a checkpoint of `sim` (header and payload).
+pub fn encode(sim: &Simulation, case_toml: &str, run_loop: &RunLoopState) -> Vec<u8> {
+    let p = &sim.particles;
+    let n = p.len();
+    let mut w = Vec::with_capacity(256 + case_toml.len() + n * 62);
+    put_str(&mut w, env!("CARGO_PKG_VERSION"));
+    put_f64(&mut w, sim.time);
+    put_u64(&mut w, sim.step_count);
+    put_f64(&mut w, sim.dt);
+    put_f64(&mut w, sim.dt_max);
+    let t = &sim.timers;
+    for v in [t.neighbor_search, t.ppe_assembly, t.ppe_solve, t.other] {
+        put_f64(&mut w, v);
+    }
+    put_u64(&mut w, n as u64);
+    for v in p.pos.iter().chain(&p.vel) {
+        put_f64(&mut w, v[0]);
+        put_f64(&mut w, v[1]);
+    }
+    p.pressure.iter().for_each(|&v| put_f64(&mut w, v));
+    w.extend(p.kind.iter().map(|&k| k as u8));
+    p.spacing.iter().for_each(|&v| put_f64(&mut w, v));
+    w.extend(p.wall_ref.iter().flat_map(|v| v.to_le_bytes()));
+    p.number_density.iter().for_each(|&v| put_f64(&mut w, v));
+    w.extend(p.free_surface.iter().map(|&s| u8::from(s)));
+    put_str(&mut w, case_toml);
+    let r = run_loop;
+    for v in [
+        r.next_row,
+        r.next_frame,
+        r.next_checkpoint,
+        r.checkpoint_every,
+    ] {
+        put_f64(&mut w, v);
+    }
+    for v in [r.frames_written, r.ppe_iterations_sum, r.ppe_iterations_max] {
+        put_u64(&mut w, v);
+    }
+    put_f64(&mut w, r.wall_seconds);
+
+    let mut out = Vec::with_capacity(HEADER_LEN + w.len());
+    out.extend_from_slice(MAGIC);
+    out.extend_from_slice(&VERSION.to_le_bytes());
+    out.extend_from_slice(&(w.len() as u64).to_le_bytes());
+    out.extend_from_slice(&crc32fast::hash(&w).to_le_bytes());
+    out.extend_from_slice(&w);
+    out
+}
+
+/// Decodes a checkpoint; the error says what is wrong (not a checkpoint, another
+/// format version, truncated, corrupt).
+pub fn decode(bytes: &[u8]) -> Result<Checkpoint, String> {
+    if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
+        return Err("not an mrmps checkpoint (wrong magic bytes)".into());
+    }
+    if bytes.len() < HEADER_LEN {
+        return Err(format!(
+            "truncated: {} bytes, shorter than the {HEADER_LEN}-byte header",
+            bytes.len()
+        ));
+    }
+    let mut h = Reader(&bytes[MAGIC.len()..HEADER_LEN]);
+    let version = h.u32()?;
+    if version != VERSION {
+        return Err(format!(
+            "checkpoint format version {version}; this build reads version {VERSION}"
+        ));
+    }
+    let len = h.u64()?;
+    let crc = h.u32()?;
+    let body = &bytes[HEADER_LEN..];
+    if (body.len() as u64) < len {
+        return Err(format!(
+            "truncated: the header announces {} bytes, the file has {}",
+            len + HEADER_LEN as u64,
+            bytes.len()
+        ));
+    }
+    if (body.len() as u64) > len {
+        return Err(format!(
+            "{} bytes of trailing data after the announced {} bytes",
+            body.len() as u64 - len,
+            len + HEADER_LEN as u64
+        ));
+    }
+    if crc32fast::hash(body) != crc {
+        return Err("corrupt: the payload checksum (CRC-32) does not match".into());
+    }
+    decode_payload(&mut Reader(body))
+}
+
+fn decode_payload(r: &mut Reader) -> Result<Checkpoint, String> {
+    let written_by = r.string()?;
+    let time = r.f64()?;
+    let step_count = r.u64()?;
+    let dt = r.f64()?;
+    let dt_max = r.f64()?;
+    let timers = PhaseTimes {
+        neighbor_search: r.f64()?,
+        ppe_assembly: r.f64()?,
+        ppe_solve: r.f64()?,
+        other: r.f64()?,
+    };
+    let n = usize::try_from(r.u64()?).map_err(|_| "particle count too large".to_string())?;
+    // Each particle takes 62 bytes: refuse a count the payload cannot hold
+    // before allocating for it.
+    if n.checked_mul(62).is_none_or(|b| b > r.0.len()) {
+        return Err(format!(
+            "{n} particles announced, more than the payload holds"
+        ));
+    }
+    let pairs = |r: &mut Reader| -> Result<Vec<[f64; 2]>, String> {
+        (0..n).map(|_| Ok([r.f64()?, r.f64()?])).collect()
+    };
+    let pos = pairs(r)?;
+    let vel = pairs(r)?;
+    let pressure = r.f64s(n)?;
+    let kind = r
+        .take(n)?
+        .iter()
+        .map(|&k| match k {
+            0 => Ok(Kind::Fluid),
+            1 => Ok(Kind::Wall),
+            2 => Ok(Kind::Dummy),
+            other => Err(format!("invalid particle kind {other}")),
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let spacing = r.f64s(n)?;
+    let wall_ref = (0..n).map(|_| r.u32()).collect::<Result<Vec<_>, _>>()?;
+    if let Some(w) = wall_ref.iter().find(|&&w| w != u32::MAX && w as usize >= n) {
+        return Err(format!("wall reference {w} out of range ({n} particles)"));
+    }
+    let number_density = r.f64s(n)?;
+    let free_surface = r
+        .take(n)?
+        .iter()
+        .map(|&b| match b {
+            0 => Ok(false),
+            1 => Ok(true),
+            other => Err(format!("invalid free-surface flag {other}")),
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let case_toml = r.string()?;
+    let run_loop = RunLoopState {
+        next_row: r.f64()?,
+        next_frame: r.f64()?,
+        next_checkpoint: r.f64()?,
+        checkpoint_every: r.f64()?,
+        frames_written: r.u64()?,
+        ppe_iterations_sum: r.u64()?,
+        ppe_iterations_max: r.u64()?,
+        wall_seconds: r.f64()?,
+    };
+    if !r.0.is_empty() {
+        return Err(format!("{} unexpected bytes at the end", r.0.len()));
+    }
+    Ok(Checkpoint {
+        written_by,
+        state: SimState {
+            particles: Particles {
+                pos,
+                vel,
+                pressure,
+                kind,
+                spacing,
+                wall_ref,
+                number_density,
+                free_surface,
+            },
+            time,
+            step_count,
+            dt,
+            dt_max,
+            timers,
+        },
+        case_toml,
+        run_loop,
+    })
+}
+
+/// Writes a checkpoint of `sim` to `path` atomically (a temporary sibling,
+/// synced, then renamed over `path`): a killed process leaves the previous
+/// checkpoint or the new one, never a mix.
+pub fn save(
+    path: &Path,
+    sim: &Simulation,
+    case_toml: &str,
+    run_loop: &RunLoopState,
+) -> io::Result<()> {
+    let bytes = encode(sim, case_toml, run_loop);
+    write_atomic(path, |out| out.write_all(&bytes))
+}
+
+/// Reads and decodes a checkpoint file. A malformed file gives `InvalidData`
+/// with a message naming the file and the problem.
+pub fn load(path: &Path) -> io::Result<Checkpoint> {
+    let bytes = fs::read(path)?;
+    decode(&bytes).map_err(|m| invalid_data(path, m))
+}
+
+fn put_u64(w: &mut Vec<u8>, v: u64) {
+    w.extend_from_slice(&v.to_le_bytes());
+}
+
+fn put_f64(w: &mut Vec<u8>, v: f64) {
+    w.extend_from_slice(&v.to_le_bytes());
+}
+
+fn put_str(w: &mut Vec<u8>, s: &str) {
+    put_u64(w, s.len() as u64);
+    w.extend_from_slice(s.as_bytes());
+}
+
+/// Reads little-endian values off the front of a byte slice.
+struct Reader<'a>(&'a [u8]);
+
+impl<'a> Reader<'a> {
+    fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
+        if self.0.len() < n {
+            return Err("payload ends early".into());
+        }
+        let (head, rest) = self.0.split_at(n);
+        self.0 = rest;
+        Ok(head)
+    }
+
+    fn array<const N: usize>(&mut self) -> Result<[u8; N], String> {
+        let mut a = [0u8; N];
+        a.copy_from_slice(self.take(N)?);
+        Ok(a)
+    }
+
+    fn u32(&mut self) -> Result<u32, String> {
+        self.array().map(u32::from_le_bytes)
+    }
+
+    fn u64(&mut self) -> Result<u64, String> {
+        self.array().map(u64::from_le_bytes)
+    }
+
+    fn f64(&mut self) -> Result<f64, String> {
+        self.array().map(f64::from_le_bytes)
+    }
+
+    fn f64s(&mut self, n: usize) -> Result<Vec<f64>, String> {
+        (0..n).map(|_| self.f64()).collect()
+    }
+
+    fn string(&mut self) -> Result<String, String> {
+        let len = usize::try_from(self.u64()?).map_err(|_| "string too long".to_string())?;
+        let bytes = self.take(len)?;
+        String::from_utf8(bytes.to_vec()).map_err(|_| "a string is not UTF-8".to_string())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{add_tank_walls, fill_block, FluidBlock, Tank};
+    use crate::io::test_util::TempDir;
+
+    /// A collapsing column (0.3 m × 0.4 m in a 0.6 m tank, L = 0.05 m), so that
+    /// velocities, pressures and free-surface flags all change from step to step.
+    fn small_dam_break() -> Simulation {
+        let l = 0.05;
+        let mut p = Particles::default();
+        fill_block(
+            &mut p,
+            &FluidBlock {
+                origin: [0.0, 0.0],
+                size: [0.3, 0.4],
+            },
+            l,
+        );
+        add_tank_walls(
+            &mut p,
+            &Tank {
+                width: 0.6,
+                height: 0.6,
+            },
+            l,
+            4,
+        );
+        let time = TimeParams {
+            dt_max: Some(2e-3),
+            ..TimeParams::default()
+        };
+        let m = 5.0 * l;
+        Simulation::new(
+            p,
+            Physics::default(),
+            SolverParams::default(),
+            time,
+            [[-m, -m], [0.6 + m, 1.2]],
+        )
+        .expect("set-up")
+    }
+
+    fn assert_same_bits(a: &Simulation, b: &Simulation) {
+        let bits2 = |v: &[[f64; 2]]| -> Vec<[u64; 2]> {
+            v.iter().map(|q| [q[0].to_bits(), q[1].to_bits()]).collect()
+        };
+        let bits = |v: &[f64]| -> Vec<u64> { v.iter().map(|x| x.to_bits()).collect() };
+        let (p, q) = (&a.particles, &b.particles);
+        assert_eq!(bits2(&p.pos), bits2(&q.pos), "positions");
+        assert_eq!(bits2(&p.vel), bits2(&q.vel), "velocities");
+        assert_eq!(bits(&p.pressure), bits(&q.pressure), "pressures");
+        assert_eq!(
+            bits(&p.number_density),
+            bits(&q.number_density),
+            "number densities"
+        );
+        assert_eq!(p.free_surface, q.free_surface, "free-surface flags");
+        assert_eq!(p.kind, q.kind);
+        assert_eq!(p.wall_ref, q.wall_ref);
+        assert_eq!(a.time.to_bits(), b.time.to_bits(), "time");
+        assert_eq!(a.dt.to_bits(), b.dt.to_bits(), "dt");
+        assert_eq!(a.dt_max.to_bits(), b.dt_max.to_bits(), "dt_max");
+        assert_eq!(a.step_count, b.step_count);
+    }
+
+    #[test]
+    fn restart_is_exact_bit_for_bit() {
+        let n = 15;
+        let mut straight = small_dam_break();
+        for _ in 0..2 * n {
+            straight.step().expect("step");
+        }
+        let mut first = small_dam_break();
+        for _ in 0..n {
+            first.step().expect("step");
+        }
+        let run_loop = RunLoopState {
+            next_row: 0.05,
+            next_frame: 0.1,
+            next_checkpoint: f64::INFINITY,
+            checkpoint_every: 0.0,
+            frames_written: 3,
+            ppe_iterations_sum: 1234,
+            ppe_iterations_max: 99,
+            wall_seconds: 1.5,
+        };
+        let tmp = TempDir::new("restart.ckp");
+        let path = tmp.file("checkpoint.bin");
+        save(&path, &first, "name = \"x\"\n", &run_loop).expect("save");
+        assert!(!tmp.file("checkpoint.bin.tmp").exists());
+        let back = load(&path).expect("load");
+        assert_eq!(back.case_toml, "name = \"x\"\n");
+        assert_eq!(back.run_loop, run_loop);
+        assert_eq!(back.written_by, env!("CARGO_PKG_VERSION"));
+        assert_eq!(back.state.timers, first.timers);
+        let mut resumed = back
+            .state
+            .restore(first.physics, first.solver, first.time_params, first.domain)
+            .expect("restore");
+        assert_same_bits(&resumed, &first);
+        for _ in 0..n {
+            resumed.step().expect("step");
+        }
+        assert_same_bits(&resumed, &straight);
+        assert!(straight.particles.max_speed() > 0.1, "the column must move");
+    }
+
+    #[test]
+    fn truncated_corrupt_and_foreign_files_are_refused() {
+        let sim = small_dam_break();
+        let bytes = encode(&sim, "name = \"x\"", &RunLoopState::default());
+        assert!(decode(&bytes).is_ok());
+        // Every truncation is detected, none panics.
+        for len in 0..bytes.len() {
+            let err = decode(&bytes[..len]).expect_err("truncated");
+            assert!(
+                err.contains("truncated") || err.contains("magic"),
+                "{len}: {err}"
+            );
+        }
+        let mut longer = bytes.clone();
+        longer.push(0);
+        assert!(decode(&longer).expect_err("trailing").contains("trailing"));
+        let mut flipped = bytes.clone();
+        let k = HEADER_LEN + bytes.len() / 2 % (bytes.len() - HEADER_LEN);
+        flipped[k] ^= 0x10;
+        assert!(decode(&flipped).expect_err("corrupt").contains("checksum"));
+        let mut other = bytes.clone();
+        other[8] = 7;
+        assert!(decode(&other).expect_err("version").contains("version 7"));
+        assert!(decode(b"<?xml version")
+            .expect_err("foreign")
+            .contains("magic"));
+        let tmp = TempDir::new("bad.ckp");
+        let path = tmp.file("checkpoint.bin");
+        fs::write(&path, &bytes[..bytes.len() - 10]).expect("write");
+        let err = load(&path).expect_err("truncated file");
+        assert_eq!(err.kind(), io::ErrorKind::InvalidData);
+        assert!(err.to_string().contains("checkpoint.bin"), "{err}");
+    }
+
+    #[test]
+    fn a_consistent_payload_with_bad_values_is_refused() {
+        // Valid header and checksum around a payload that lies about its contents.
+        let mut w = Vec::new();
+        put_str(&mut w, "0");
+        for _ in 0..8 {
+            put_f64(&mut w, 0.0);
+        }
+        put_u64(&mut w, u64::MAX);
+        let mut bytes = MAGIC.to_vec();
+        bytes.extend_from_slice(&VERSION.to_le_bytes());
+        bytes.extend_from_slice(&(w.len() as u64).to_le_bytes());
+        bytes.extend_from_slice(&crc32fast::hash(&w).to_le_bytes());
+        bytes.extend_from_slice(&w);
+        let err = decode(&bytes).expect_err("huge count");
+        assert!(err.contains("particles"), "{err}");
+    }
+}
