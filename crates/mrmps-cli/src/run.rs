@@ -42,6 +42,8 @@ pub struct Counts {
     fluid: usize,
     wall: usize,
     dummy: usize,
+    /// Fluid particles removed for leaving the domain (`solver.on_leave = "remove"`).
+    removed_fluid: usize,
 }
 
 /// PPE iteration statistics.
@@ -640,6 +642,11 @@ impl Session<'_> {
                 fluid: p.count(Kind::Fluid),
                 wall: p.count(Kind::Wall),
                 dummy: p.count(Kind::Dummy),
+                removed_fluid: self
+                    .case
+                    .particles()
+                    .count(Kind::Fluid)
+                    .saturating_sub(p.count(Kind::Fluid)),
             },
             steps: sim.step_count,
             simulated_time: sim.time,

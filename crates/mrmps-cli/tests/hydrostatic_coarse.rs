@@ -41,8 +41,8 @@ fn coarse_still_tank_stays_still_and_hydrostatic() {
     let slope = h["slope_ratio"].as_f64().unwrap();
     let binned = h["binned_error"].as_f64().unwrap();
     let rms = h["rms_velocity"].as_f64().unwrap();
-    // Stated tolerances at H/d = 25 (measured: slope 0.32 %, binned 0.42 %,
-    // RMS 2.5e-4 m/s): slope and binned pressure within 1 % of ρg and ρgh,
+    // Stated tolerances at H/d = 25 (measured: slope 0.36 %, binned 0.55 %,
+    // RMS 3.0e-4 m/s, kinetic energy −28 % over the last second): slope and binned pressure within 1 % of ρg and ρgh,
     // RMS velocity under 0.002 m/s (the fine-case gate is 0.005 m/s), no
     // interior particle flagged as surface.
     assert!((slope - 1.0).abs() < 0.01, "slope ratio {slope}");

@@ -100,6 +100,17 @@ impl Default for Collision {
     }
 }
 
+/// What happens to a fluid particle that leaves the domain.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum LeavePolicy {
+    /// Stop the run with an error naming the particle.
+    #[default]
+    Stop,
+    /// Remove the particle and count it (spray flying over a wall).
+    Remove,
+}
+
 /// Particle shifting (stabilizers/shifting.rs), off by default.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -199,6 +210,8 @@ pub struct SolverParams {
     pub pair_stabilizer: PairStabilizer,
     /// Particle shifting.
     pub shifting: Shifting,
+    /// A fluid particle outside the domain stops the run or is removed.
+    pub on_leave: LeavePolicy,
 }
 
 impl Default for SolverParams {
@@ -222,6 +235,7 @@ impl Default for SolverParams {
             collision: Collision::default(),
             pair_stabilizer: PairStabilizer::default(),
             shifting: Shifting::default(),
+            on_leave: LeavePolicy::Stop,
         }
     }
 }

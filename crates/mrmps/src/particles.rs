@@ -56,6 +56,38 @@ impl Particles {
         self.free_surface.push(false);
     }
 
+    /// Keeps the particles with `keep[i]` and drops the others, in order;
+    /// the dummies' `wall_ref` indices follow their walls. A dropped wall
+    /// particle leaves its dummies without a reference (`u32::MAX`).
+    pub fn retain(&mut self, keep: &[bool]) {
+        assert_eq!(keep.len(), self.len(), "one flag per particle");
+        let mut new_index = vec![u32::MAX; self.len()];
+        let mut next = 0u32;
+        for (i, &k) in keep.iter().enumerate() {
+            if k {
+                new_index[i] = next;
+                next += 1;
+            }
+        }
+        fn filter<T: Copy>(v: &mut Vec<T>, keep: &[bool]) {
+            let mut it = keep.iter();
+            v.retain(|_| *it.next().unwrap());
+        }
+        filter(&mut self.pos, keep);
+        filter(&mut self.vel, keep);
+        filter(&mut self.pressure, keep);
+        filter(&mut self.kind, keep);
+        filter(&mut self.spacing, keep);
+        filter(&mut self.number_density, keep);
+        filter(&mut self.free_surface, keep);
+        filter(&mut self.wall_ref, keep);
+        for w in &mut self.wall_ref {
+            if *w != u32::MAX {
+                *w = new_index[*w as usize];
+            }
+        }
+    }
+
     /// Number of particles of one kind.
     pub fn count(&self, kind: Kind) -> usize {
         self.kind.iter().filter(|&&k| k == kind).count()
@@ -100,5 +132,27 @@ impl Particles {
             .filter(|&i| self.kind[i] == Kind::Fluid)
             .map(|i| self.vel[i][0].hypot(self.vel[i][1]))
             .fold(0.0, f64::max)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn retain_keeps_order_and_remaps_dummy_references() {
+        let mut p = Particles::default();
+        p.push([0.0, 0.0], Kind::Fluid, 1.0);
+        p.push([1.0, 0.0], Kind::Fluid, 1.0);
+        p.push([2.0, 0.0], Kind::Wall, 1.0);
+        p.push([3.0, 0.0], Kind::Dummy, 1.0);
+        p.wall_ref[3] = 2;
+        p.pressure = vec![10.0, 11.0, 12.0, 13.0];
+        p.retain(&[true, false, true, true]);
+        assert_eq!(p.len(), 3);
+        assert_eq!(p.pos, vec![[0.0, 0.0], [2.0, 0.0], [3.0, 0.0]]);
+        assert_eq!(p.pressure, vec![10.0, 12.0, 13.0]);
+        assert_eq!(p.kind, vec![Kind::Fluid, Kind::Wall, Kind::Dummy]);
+        assert_eq!(p.wall_ref, vec![u32::MAX, u32::MAX, 1]);
     }
 }

@@ -49,10 +49,12 @@ pub enum Probe {
         #[serde(default)]
         band: Option<f64>,
     },
-    /// Free-surface height [m] at `x`: the highest fluid particle centre closer
-    /// than one spacing to x, plus half a spacing (0 when there is no fluid).
-    /// The window is two spacings wide so that a column of particles always
-    /// falls in it, also when x lies exactly between two columns.
+    /// Free-surface height [m] at `x`: the top of the water column standing at
+    /// x. Fluid particles closer than one spacing to x (a window two spacings
+    /// wide, so a column always falls in it) are sorted by height and followed
+    /// up from the lowest while the gap to the next is under two spacings; the
+    /// height is the last one reached plus half a spacing (0 when there is no
+    /// fluid). Spray and drops above the column do not count, like a wave gauge.
     Height {
         /// Column name in timeseries.csv.
         name: String,
@@ -120,30 +122,37 @@ impl Probe {
                     .map(|i| (p.pos[i][0], p.spacing[i]))
                     .collect();
                 near.sort_by(|a, b| a.0.total_cmp(&b.0));
-                let Some(&(first, l)) = near.first() else {
-                    return f64::NAN;
-                };
-                let (mut front, mut l_front) = (first, l);
-                for &(x, l) in &near[1..] {
-                    if x - front >= 2.0 * l.max(l_front) {
-                        break;
-                    }
-                    (front, l_front) = (x, l);
+                match connected_end(&near) {
+                    Some((front, l)) => front + 0.5 * l,
+                    None => f64::NAN,
                 }
-                front + 0.5 * l_front
             }
             Probe::Height { x, .. } => {
-                let mut top: Option<f64> = None;
-                for i in 0..p.len() {
-                    if p.kind[i] == Kind::Fluid && (p.pos[i][0] - x).abs() < p.spacing[i] {
-                        let h = p.pos[i][1] + 0.5 * p.spacing[i];
-                        top = Some(top.map_or(h, |t: f64| t.max(h)));
-                    }
+                let mut column: Vec<(f64, f64)> = (0..p.len())
+                    .filter(|&i| p.kind[i] == Kind::Fluid && (p.pos[i][0] - x).abs() < p.spacing[i])
+                    .map(|i| (p.pos[i][1], p.spacing[i]))
+                    .collect();
+                column.sort_by(|a, b| a.0.total_cmp(&b.0));
+                match connected_end(&column) {
+                    Some((top, l)) => top + 0.5 * l,
+                    None => 0.0,
                 }
-                top.unwrap_or(0.0)
             }
         }
     }
+}
+
+/// Follows sorted (coordinate, spacing) pairs from the first while the gap to
+/// the next is under two spacings; returns the last one reached.
+fn connected_end(sorted: &[(f64, f64)]) -> Option<(f64, f64)> {
+    let mut end = *sorted.first()?;
+    for &(c, l) in &sorted[1..] {
+        if c - end.0 >= 2.0 * l.max(end.1) {
+            break;
+        }
+        end = (c, l);
+    }
+    Some(end)
 }
 
 #[cfg(test)]
@@ -185,6 +194,9 @@ mod tests {
                 r[0] += 0.015;
             }
         }
+        assert!((h.measure(&q) - 0.6).abs() < 1e-12);
+        // A drop 0.3 m above the column is spray, not water height.
+        q.push([0.5, 0.9], Kind::Fluid, 0.05);
         assert!((h.measure(&q) - 0.6).abs() < 1e-12);
         let pr = Probe::Pressure {
             name: "p".into(),

@@ -15,7 +15,8 @@ use crate::operators::correction::{self, inverse_moment_matrices};
 use crate::operators::laplacian::LaplacianModel;
 use crate::operators::{divergence, laplacian_vector, number_density, pressure_gradient};
 use crate::params::{
-    DummyPressure, GradientCorrection, Physics, SolverParams, StabilizerStage, TimeParams,
+    DummyPressure, GradientCorrection, LeavePolicy, Physics, SolverParams, StabilizerStage,
+    TimeParams,
 };
 use crate::particles::{Kind, Particles};
 use crate::pressure::assemble::PpeCoefficients;
@@ -76,6 +77,8 @@ pub struct Simulation {
     pub dt_max: f64,
     /// Phase timers.
     pub timers: PhaseTimes,
+    /// Fluid particles removed for leaving the domain (`LeavePolicy::Remove`).
+    pub removed: usize,
 }
 
 impl Simulation {
@@ -127,6 +130,7 @@ impl Simulation {
             dt: dt_max,
             dt_max,
             timers: PhaseTimes::default(),
+            removed: 0,
         };
         let list = neighbors::build(&sim.particles.pos, reference.re_lap);
         sim.particles.number_density =
@@ -413,9 +417,11 @@ impl Simulation {
         Ok(dt)
     }
 
-    /// Stops on non-finite values or fluid outside the domain.
-    fn check_state(&self) -> Result<(), SimError> {
+    /// Stops on non-finite values; fluid outside the domain stops the run or,
+    /// under `LeavePolicy::Remove`, is removed and counted in `removed`.
+    fn check_state(&mut self) -> Result<(), SimError> {
         let p = &self.particles;
+        let mut leaving = Vec::new();
         let [lo, hi] = self.domain;
         for i in 0..p.len() {
             if p.kind[i] != Kind::Fluid {
@@ -440,6 +446,10 @@ impl Simulation {
                 return Err(bad("pressure"));
             }
             if q[0] < lo[0] || q[0] > hi[0] || q[1] < lo[1] || q[1] > hi[1] {
+                if self.solver.on_leave == LeavePolicy::Remove {
+                    leaving.push(i);
+                    continue;
+                }
                 return Err(SimError::LeftDomain {
                     step: self.step_count,
                     time: self.time,
@@ -448,6 +458,14 @@ impl Simulation {
                     y: q[1],
                 });
             }
+        }
+        if !leaving.is_empty() {
+            let mut keep = vec![true; p.len()];
+            for &i in &leaving {
+                keep[i] = false;
+            }
+            self.particles.retain(&keep);
+            self.removed += leaving.len();
         }
         Ok(())
     }
