@@ -48,7 +48,8 @@ pub enum GradientCorrection {
     /// The gradient as its form writes it.
     None,
     /// M_i⁻¹ applied at fluid particles not flagged as free surface whose
-    /// neighbourhood is two-sided (det M_i ≥ 0.5). The default: without it the
+    /// neighbourhood is full enough (smallest eigenvalue of M_i at least
+    /// `correction_min_eigenvalue`). The default: without it the
     /// still tank grows shear waves at H/d ≥ 50 (docs/STABILITY.md §4).
     #[default]
     Interior,
@@ -186,6 +187,11 @@ pub struct SolverParams {
     pub gradient: GradientForm,
     /// Correction of the gradient.
     pub gradient_correction: GradientCorrection,
+    /// The correction is applied only where the smallest eigenvalue of M_i is at
+    /// least this (1 on a perfect lattice); elsewhere M_i⁻¹ would amplify noise.
+    /// 0.8: A1 is the same as with 0.5, and the coarse dam break's fastest
+    /// particle falls from 12.9 to 5.2 m/s (docs/VALIDATION.md).
+    pub correction_min_eigenvalue: f64,
     /// Free-surface test.
     pub surface: SurfaceDetection,
     /// α of eq. 13 in units of |F|⁰.
@@ -223,6 +229,7 @@ impl Default for SolverParams {
             gamma: 0.01,
             gradient: GradientForm::PMin,
             gradient_correction: GradientCorrection::Interior,
+            correction_min_eigenvalue: 0.8,
             surface: SurfaceDetection::VectorAndDensity,
             surface_alpha: 0.9,
             surface_beta_low: 0.8,

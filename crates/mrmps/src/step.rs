@@ -329,7 +329,7 @@ impl Simulation {
                     k,
                     r.re,
                     r.n0,
-                    0.5,
+                    self.solver.correction_min_eigenvalue,
                     |i| is_fluid(i) && !free_surface[i],
                     include,
                 );

@@ -20,7 +20,8 @@ pub const IDENTITY: Mat2 = [[1.0, 0.0], [0.0, 1.0]];
 
 /// M_i⁻¹ for every particle with `want(i)`, summed over neighbours with
 /// `include(j)` inside `re`. Where M_i is ill-conditioned (a particle with a
-/// one-sided neighbourhood: det M_i < `min_det`), or `want(i)` is false, the
+/// one-sided or sparse neighbourhood: smallest eigenvalue of M_i below
+/// `min_eigenvalue`), or `want(i)` is false, the
 /// identity is returned and the gradient is left as it is.
 #[allow(clippy::too_many_arguments)]
 pub fn inverse_moment_matrices(
@@ -29,7 +30,7 @@ pub fn inverse_moment_matrices(
     kernel: KernelKind,
     re: f64,
     n0: f64,
-    min_det: f64,
+    min_eigenvalue: f64,
     want: impl Fn(usize) -> bool + Sync,
     include: impl Fn(usize) -> bool + Sync,
 ) -> Vec<Mat2> {
@@ -53,7 +54,9 @@ pub fn inverse_moment_matrices(
             }
             m[1][0] = m[0][1];
             let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
-            if det < min_det {
+            let half_trace = 0.5 * (m[0][0] + m[1][1]);
+            let smallest = half_trace - (half_trace * half_trace - det).max(0.0).sqrt();
+            if smallest < min_eigenvalue {
                 return IDENTITY;
             }
             [
