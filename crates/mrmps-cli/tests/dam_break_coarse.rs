@@ -1,7 +1,7 @@
 //! Coarse dam break (H/d = 30, `--spacing-scale 4`) through the command line,
 //! to t = 1.0 s (t·√(g/H) ≈ 4.0): physical sanity at stated bounds
 //! (docs/VALIDATION.md, "Dam break"). Measured at this resolution: the front
-//! reaches the right wall at t* = 2.55, P1 first exceeds 0.1 ρgH at t* = 2.73.
+//! reaches the right wall at t* = 2.58, P1 first exceeds 0.1 ρgH at t* = 2.76.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -104,7 +104,7 @@ fn coarse_dam_break_is_physically_sane() {
     // No fluid particle of the last frame has gone through a wall or the floor:
     // all lie between the side walls and above the floor. Spray thrown above the
     // 2 m walls by the first impact is counted and bounded: at most 0.5 % of the
-    // fluid (measured: 2 of 1,800 particles, docs/VALIDATION.md).
+    // fluid (measured: none at t = 1 s; 2 with the earlier correction threshold 0.5).
     let pvd = std::fs::read_to_string(out.join("frames.pvd")).unwrap();
     let last = pvd
         .lines()
