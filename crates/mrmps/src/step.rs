@@ -470,3 +470,78 @@ impl Simulation {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{add_tank_walls, fill_block, FluidBlock, Tank};
+
+    /// A small still tank with one extra fluid particle far above the domain.
+    fn tank_with_a_stray_particle(on_leave: LeavePolicy) -> Simulation {
+        let l = 0.05;
+        let mut p = Particles::default();
+        fill_block(
+            &mut p,
+            &FluidBlock {
+                origin: [0.0, 0.0],
+                size: [0.3, 0.3],
+            },
+            l,
+        );
+        p.push([0.15, 5.0], Kind::Fluid, l);
+        add_tank_walls(
+            &mut p,
+            &Tank {
+                width: 0.3,
+                height: 0.5,
+            },
+            l,
+            4,
+        );
+        let solver = SolverParams {
+            on_leave,
+            ..SolverParams::default()
+        };
+        let time = TimeParams {
+            dt_max: Some(2e-3),
+            ..TimeParams::default()
+        };
+        let m = 5.0 * l;
+        Simulation::new(
+            p,
+            Physics::default(),
+            solver,
+            time,
+            [[-m, -m], [0.3 + m, 1.0]],
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn a_particle_outside_the_domain_stops_the_run_or_is_removed() {
+        let mut stop = tank_with_a_stray_particle(LeavePolicy::Stop);
+        match stop.step() {
+            Err(SimError::LeftDomain { particle, .. }) => assert_eq!(particle, 36),
+            other => panic!("expected LeftDomain, got {other:?}"),
+        }
+
+        let mut remove = tank_with_a_stray_particle(LeavePolicy::Remove);
+        let (fluid, walls) = (
+            remove.particles.count(Kind::Fluid),
+            remove.particles.count(Kind::Wall),
+        );
+        remove.step().unwrap();
+        assert_eq!(remove.removed, 1);
+        assert_eq!(remove.particles.count(Kind::Fluid), fluid - 1);
+        assert_eq!(remove.particles.count(Kind::Wall), walls);
+        // Every dummy still mirrors a wall particle after the indices moved.
+        let p = &remove.particles;
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Dummy && p.wall_ref[i] != u32::MAX {
+                assert_eq!(p.kind[p.wall_ref[i] as usize], Kind::Wall);
+            }
+        }
+        remove.step().unwrap();
+        assert_eq!(remove.removed, 1);
+    }
+}
