@@ -718,8 +718,22 @@ fn describe_failure(e: &SimError, sim: &Simulation) -> (String, Failure) {
                 lo[0], hi[0], lo[1], hi[1]
             ));
         }
-        SimError::PpeNotConverged { step, time, .. } => {
+        SimError::PpeNotConverged {
+            step,
+            time,
+            iterations,
+            residual,
+            ..
+        } => {
             (f.kind, f.step, f.time) = ("ppe_not_converged", step, time);
+            if iterations < sim.solver.ppe_max_iterations || !residual.is_finite() {
+                reason.push_str(
+                    " (CG broke down before its iteration cap: the matrix is not positive \
+                     definite or holds non-finite values, usually a group of interior \
+                     particles cut off from every free surface, such as fluid that went \
+                     through a wall)",
+                );
+            }
         }
         SimError::TimeStepCollapsed { step, time, .. } => {
             (f.kind, f.step, f.time) = ("time_step_collapsed", step, time);
