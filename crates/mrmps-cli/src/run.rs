@@ -367,6 +367,7 @@ pub fn run(case: &Case, dir: &Path, opts: &Options) -> Result<Outcome, RunError>
         ppe_iterations_max: 0,
         wall_seconds: 0.0,
     };
+    let initial_fluid = sim.particles.count(Kind::Fluid);
     Session {
         case,
         resolved,
@@ -379,6 +380,7 @@ pub fn run(case: &Case, dir: &Path, opts: &Options) -> Result<Outcome, RunError>
         quiet: opts.quiet,
         stop,
         checkpoint_time: None,
+        initial_fluid,
     }
     .drive()
 }
@@ -461,6 +463,7 @@ pub fn resume(dir: &Path, end_time: Option<f64>, opts: &Options) -> Result<Outco
         quiet: opts.quiet,
         stop,
         checkpoint_time: Some(t0),
+        initial_fluid: case.particles().count(Kind::Fluid),
     }
     .drive()
 }
@@ -479,6 +482,8 @@ struct Session<'a> {
     quiet: bool,
     stop: StopFlag,
     checkpoint_time: Option<f64>,
+    /// Fluid particles the case starts with (removed spray = this − current).
+    initial_fluid: usize,
 }
 
 impl Session<'_> {
@@ -642,11 +647,7 @@ impl Session<'_> {
                 fluid: p.count(Kind::Fluid),
                 wall: p.count(Kind::Wall),
                 dummy: p.count(Kind::Dummy),
-                removed_fluid: self
-                    .case
-                    .particles()
-                    .count(Kind::Fluid)
-                    .saturating_sub(p.count(Kind::Fluid)),
+                removed_fluid: self.initial_fluid.saturating_sub(p.count(Kind::Fluid)),
             },
             steps: sim.step_count,
             simulated_time: sim.time,

@@ -105,13 +105,8 @@ fn coarse_dam_break_is_physically_sane() {
     // all lie between the side walls and above the floor. Spray thrown above the
     // 2 m walls by the first impact is counted and bounded: at most 0.5 % of the
     // fluid (measured: none at t = 1 s; 2 with the earlier correction threshold 0.5).
-    let pvd = std::fs::read_to_string(out.join("frames.pvd")).unwrap();
-    let last = pvd
-        .lines()
-        .filter_map(|l| l.split("file=\"").nth(1))
-        .filter_map(|s| s.split('"').next())
-        .next_back()
-        .expect("a frame");
+    let pvd = mrmps::io::PvdSeries::from_existing(&out.join("frames.pvd")).unwrap();
+    let (_, last) = pvd.frames().last().expect("a frame");
     let frame = mrmps::io::vtu::read_vtu(&out.join(last)).unwrap();
     let kind = frame.array("kind").unwrap().to_scalars().unwrap();
     let mut above_walls = 0;

@@ -197,16 +197,14 @@ impl Simulation {
             )
         };
         let stage = self.solver.pair_stabilizer.stage;
-        let stab_k = match stage {
-            StabilizerStage::Predictor => stab_at(&p.pos),
-            StabilizerStage::Corrector => vec![[0.0; 2]; p.len()],
-        };
+        let stab_k = (stage == StabilizerStage::Predictor).then(|| stab_at(&p.pos));
         let mut vel_star = p.vel.clone();
         let mut pos_star = p.pos.clone();
         for i in 0..p.len() {
             if is_fluid(i) {
+                let a_stab = stab_k.as_ref().map_or([0.0; 2], |a| a[i]);
                 for d in 0..2 {
-                    vel_star[i][d] += dt * (nu * lap_u[i][d] + g[d] + stab_k[i][d]);
+                    vel_star[i][d] += dt * (nu * lap_u[i][d] + g[d] + a_stab[d]);
                     pos_star[i][d] += dt * vel_star[i][d];
                 }
             }
@@ -309,7 +307,7 @@ impl Simulation {
         let include = |j: usize| {
             !(p.kind[j] == Kind::Dummy && self.solver.dummy_pressure == DummyPressure::Excluded)
         };
-        let grad = pressure_gradient(
+        let mut grad = pressure_gradient(
             &pos_star,
             &pressure,
             &list,
@@ -320,37 +318,31 @@ impl Simulation {
             is_fluid,
             include,
         );
-        let grad = match self.solver.gradient_correction {
-            GradientCorrection::None => grad,
-            GradientCorrection::Interior => {
-                let inv = inverse_moment_matrices(
-                    &pos_star,
-                    &list,
-                    k,
-                    r.re,
-                    r.n0,
-                    self.solver.correction_min_eigenvalue,
-                    |i| is_fluid(i) && !free_surface[i],
-                    include,
-                );
-                grad.iter()
-                    .zip(&inv)
-                    .map(|(g, m)| correction::apply(m, *g))
-                    .collect()
+        if self.solver.gradient_correction == GradientCorrection::Interior {
+            let inv = inverse_moment_matrices(
+                &pos_star,
+                &list,
+                k,
+                r.re,
+                r.n0,
+                self.solver.correction_min_eigenvalue,
+                |i| is_fluid(i) && !free_surface[i],
+                include,
+            );
+            for (g, m) in grad.iter_mut().zip(&inv) {
+                *g = correction::apply(m, *g);
             }
-        };
-        let stab = match stage {
-            StabilizerStage::Corrector => stab_at(&pos_star),
-            StabilizerStage::Predictor => vec![[0.0; 2]; p.len()],
-        };
+        }
+        let stab = (stage == StabilizerStage::Corrector).then(|| stab_at(&pos_star));
         // Correction: u^{k+1} = u* − Δt/ρ ∇P (+ stabiliser), r^{k+1} = r* + Δt (u^{k+1} − u*).
         let p = &mut self.particles;
         for i in 0..p.len() {
             if p.kind[i] != Kind::Fluid {
                 continue;
             }
+            let a_stab = stab.as_ref().map_or([0.0; 2], |a| a[i]);
             for d in 0..2 {
-                let du = dt * (-grad[i][d] / rho + stab[i][d]);
+                let du = dt * (-grad[i][d] / rho + a_stab[d]);
                 p.vel[i][d] = vel_star[i][d] + du;
                 p.pos[i][d] = pos_star[i][d] + dt * du;
             }
