@@ -112,6 +112,19 @@ pub enum LeavePolicy {
     Remove,
 }
 
+/// Preconditioner of the PPE conjugate gradients (pressure/).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Preconditioner {
+    /// Diagonal scaling: cheapest per iteration, iterations grow like √N.
+    #[default]
+    Jacobi,
+    /// Incomplete Cholesky without fill, IC(0): fewer iterations, serial triangular solves.
+    Ic0,
+    /// Aggregation algebraic multigrid, one V-cycle per iteration (pressure/amg.rs).
+    Amg,
+}
+
 /// Particle shifting (stabilizers/shifting.rs), off by default.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -210,6 +223,8 @@ pub struct SolverParams {
     pub ppe_tolerance: f64,
     /// Iteration cap of the PPE solve; reaching it is an error.
     pub ppe_max_iterations: usize,
+    /// Preconditioner of the PPE solve.
+    pub ppe_preconditioner: Preconditioner,
     /// Collision model.
     pub collision: Collision,
     /// Lattice-restoring pair force.
@@ -239,6 +254,7 @@ impl Default for SolverParams {
             compressibility: 0.0,
             ppe_tolerance: 1e-8,
             ppe_max_iterations: 20_000,
+            ppe_preconditioner: Preconditioner::Jacobi,
             collision: Collision::default(),
             pair_stabilizer: PairStabilizer::default(),
             shifting: Shifting::default(),
