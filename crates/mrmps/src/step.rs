@@ -20,7 +20,7 @@ use crate::params::{
 };
 use crate::particles::{Kind, Particles};
 use crate::pressure::assemble::PpeCoefficients;
-use crate::pressure::{assemble_ppe, solve_pcg, SolveStats};
+use crate::pressure::{assemble_ppe, solve_pcg_with, Preconditioning, SolveStats};
 use crate::reference::ReferenceValues;
 use crate::stabilizers::{collide, pair_stabilizer_acceleration, shift_displacements, ShiftInputs};
 use crate::surface::{asymmetry, SurfaceTest};
@@ -264,12 +264,14 @@ impl Simulation {
             .iter()
             .map(|&i| p.pressure[i as usize])
             .collect();
-        let stats = solve_pcg(
+        let preconditioner = Preconditioning::new(&system.matrix, self.solver.ppe_preconditioner);
+        let stats = solve_pcg_with(
             &system.matrix,
             &system.rhs,
             &mut x,
             self.solver.ppe_tolerance,
             self.solver.ppe_max_iterations,
+            &preconditioner,
         );
         let t3 = Instant::now();
         self.timers.ppe_solve += (t3 - t2).as_secs_f64();

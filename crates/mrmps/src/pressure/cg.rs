@@ -1,10 +1,59 @@
-//! Preconditioned conjugate gradients (Jacobi preconditioner), warm-started.
+//! Preconditioned conjugate gradients, warm-started, with a choice of
+//! preconditioner: Jacobi, IC(0) (ic0.rs) or aggregation AMG (amg.rs).
 //!
 //! Dot products are summed over fixed chunks in a fixed order, so the result is
 //! the same bit for bit whatever the number of threads.
 
+use super::amg::{AmgHierarchy, AmgSettings};
 use super::csr::CsrMatrix;
+use super::ic0::Ic0;
+use crate::params::Preconditioner;
 use rayon::prelude::*;
+
+/// A preconditioner built for one matrix: z = M⁻¹ r.
+#[derive(Debug, Clone)]
+pub enum Preconditioning {
+    /// 1 / a_ii.
+    Jacobi(Vec<f64>),
+    /// Incomplete Cholesky factor.
+    Ic0(Ic0),
+    /// Multigrid hierarchy.
+    Amg(AmgHierarchy),
+}
+
+impl Preconditioning {
+    /// Builds the preconditioner of kind `kind` for `a`.
+    pub fn new(a: &CsrMatrix, kind: Preconditioner) -> Self {
+        match kind {
+            Preconditioner::Jacobi => Self::Jacobi(
+                a.diagonal()
+                    .iter()
+                    .map(|&d| if d != 0.0 { 1.0 / d } else { 1.0 })
+                    .collect(),
+            ),
+            Preconditioner::Ic0 => Self::Ic0(Ic0::factor(a)),
+            Preconditioner::Amg => Self::Amg(AmgHierarchy::build(a, AmgSettings::default())),
+        }
+    }
+
+    /// Whether M⁻¹ varies with r (the AMG K-cycle), which needs flexible CG.
+    pub fn is_nonlinear(&self) -> bool {
+        matches!(self, Self::Amg(h) if h.is_nonlinear())
+    }
+
+    /// z = M⁻¹ r.
+    pub fn apply(&self, r: &[f64], z: &mut [f64]) {
+        match self {
+            Self::Jacobi(inv) => z
+                .par_iter_mut()
+                .zip(r)
+                .zip(inv)
+                .for_each(|((zi, ri), di)| *zi = ri * di),
+            Self::Ic0(f) => f.apply(r, z),
+            Self::Amg(h) => h.apply(r, z),
+        }
+    }
+}
 
 /// How a solve went.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -29,15 +78,24 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     partial.iter().sum()
 }
 
-/// Solves A x = b for a symmetric positive definite A, starting from the x given.
-/// Stops when ‖r‖ ≤ `tol`·‖b‖ or after `max_iter` iterations (then `converged` is false).
+/// Solves A x = b for a symmetric positive definite A with Jacobi-preconditioned CG.
 pub fn solve_pcg(a: &CsrMatrix, b: &[f64], x: &mut [f64], tol: f64, max_iter: usize) -> SolveStats {
+    let m = Preconditioning::new(a, Preconditioner::Jacobi);
+    solve_pcg_with(a, b, x, tol, max_iter, &m)
+}
+
+/// Solves A x = b for a symmetric positive definite A, starting from the x given,
+/// preconditioned by `m`. Stops when ‖r‖ ≤ `tol`·‖b‖ or after `max_iter`
+/// iterations (then `converged` is false).
+pub fn solve_pcg_with(
+    a: &CsrMatrix,
+    b: &[f64],
+    x: &mut [f64],
+    tol: f64,
+    max_iter: usize,
+    m: &Preconditioning,
+) -> SolveStats {
     let n = b.len();
-    let inv_diag: Vec<f64> = a
-        .diagonal()
-        .iter()
-        .map(|&d| if d != 0.0 { 1.0 / d } else { 1.0 })
-        .collect();
     let bnorm = dot(b, b).sqrt();
     let mut r = vec![0.0; n];
     a.mul_into(x, &mut r);
@@ -52,10 +110,15 @@ pub fn solve_pcg(a: &CsrMatrix, b: &[f64], x: &mut [f64], tol: f64, max_iter: us
             converged: true,
         };
     }
-    let mut z: Vec<f64> = r.iter().zip(&inv_diag).map(|(ri, di)| ri * di).collect();
+    let mut z = vec![0.0; n];
+    m.apply(&r, &mut z);
     let mut p = z.clone();
     let mut ap = vec![0.0; n];
     let mut rz = dot(&r, &z);
+    // A K-cycle is not a fixed linear operator: then β takes the flexible
+    // (Polak-Ribière) form z_{k+1}·(r_{k+1} − r_k) / z_k·r_k, which needs r_k.
+    let flexible = m.is_nonlinear();
+    let mut r_old = if flexible { r.clone() } else { Vec::new() };
     for it in 1..=max_iter {
         a.mul_into(&p, &mut ap);
         let pap = dot(&p, &ap);
@@ -81,12 +144,15 @@ pub fn solve_pcg(a: &CsrMatrix, b: &[f64], x: &mut [f64], tol: f64, max_iter: us
                 converged: true,
             };
         }
-        z.par_iter_mut()
-            .zip(&r)
-            .zip(&inv_diag)
-            .for_each(|((zi, ri), di)| *zi = ri * di);
+        m.apply(&r, &mut z);
         let rz_new = dot(&r, &z);
-        let beta = rz_new / rz;
+        let beta = if flexible {
+            let b = (rz_new - dot(&r_old, &z)) / rz;
+            r_old.copy_from_slice(&r);
+            b
+        } else {
+            rz_new / rz
+        };
         rz = rz_new;
         p.par_iter_mut()
             .zip(&z)

@@ -1,0 +1,586 @@
+//! Aggregation algebraic multigrid, used as the preconditioner of CG.
+//!
+//! Written by hand: no maintained pure-Rust AMG crate exists, and the C libraries
+//! (hypre, AMGCL) would bring a system build. The method is plain aggregation
+//! (Notay's "double pairwise" aggregation, piecewise-constant prolongation):
+//! - each level pairs every unknown with its strongest unpaired neighbour, twice,
+//!   so aggregates hold up to four unknowns and the matrix shrinks about 4× per level;
+//! - the coarse matrix is the Galerkin product Pᵀ A P, which for piecewise-constant P
+//!   is the sum of the entries between two aggregates;
+//! - one cycle (damped Jacobi before and after, a dense Cholesky solve on the
+//!   coarsest level) is one application of the preconditioner. Jacobi keeps the
+//!   cycle parallel. Plain aggregation in a V-cycle loses accuracy level by level
+//!   (measured: CG iterations ×1.4 for each halving of the spacing), so the
+//!   default is Notay's K-cycle: the coarse problem of every level is solved by two
+//!   steps of flexible CG preconditioned by the next level (Notay & Vassilevski
+//!   2008). The outer CG must then be the flexible variant (cg.rs).
+//!
+//! Every loop either runs serially or writes one output per row from a fixed
+//! summation order, so the result does not depend on the number of threads.
+
+use super::cg::dot;
+use super::csr::CsrMatrix;
+use rayon::prelude::*;
+
+/// Settings of the hierarchy and the cycle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AmgSettings {
+    /// A neighbour j is strong for i when −a_ij ≥ θ · max_k(−a_ik).
+    pub strength: f64,
+    /// Levels stop coarsening at this many unknowns, solved directly.
+    pub coarse_size: usize,
+    /// Damping ω of the Jacobi smoother.
+    pub jacobi_weight: f64,
+    /// Jacobi sweeps before and after the coarse correction.
+    pub sweeps: usize,
+    /// Scale of the coarse-grid correction.
+    pub coarse_scale: f64,
+    /// Most levels, the finest included.
+    pub max_levels: usize,
+    /// K-cycle (two flexible-CG steps per coarse level) rather than a V-cycle.
+    pub k_cycle: bool,
+    /// The K-cycle skips its second step when the first leaves less than this
+    /// fraction of the coarse residual.
+    pub k_cycle_tolerance: f64,
+}
+
+impl Default for AmgSettings {
+    fn default() -> Self {
+        Self {
+            strength: 0.25,
+            coarse_size: 200,
+            jacobi_weight: 0.67,
+            sweeps: 1,
+            coarse_scale: 1.0,
+            max_levels: 20,
+            k_cycle: true,
+            k_cycle_tolerance: 0.25,
+        }
+    }
+}
+
+/// One level below the finest: its matrix and the aggregate of each finer unknown.
+#[derive(Debug, Clone)]
+struct Level {
+    /// Matrix of the finer level (the level this one restricts from).
+    fine: CsrMatrix,
+    /// ω / a_ii of the finer matrix.
+    fine_weighted_inv_diag: Vec<f64>,
+    /// Coarse unknown of each finer unknown.
+    aggregate: Vec<u32>,
+    /// Finer unknowns of each coarse unknown, CSR.
+    member_start: Vec<usize>,
+    members: Vec<u32>,
+}
+
+/// The coarsest matrix, factorised (dense LLᵀ, rows of L stored densely).
+#[derive(Debug, Clone)]
+struct DenseCholesky {
+    n: usize,
+    l: Vec<f64>,
+    /// 1 / l_ii, 0 for a pivot that vanished (a singular direction, left out).
+    inv_diag: Vec<f64>,
+}
+
+/// The AMG hierarchy of one matrix.
+#[derive(Debug, Clone)]
+pub struct AmgHierarchy {
+    levels: Vec<Level>,
+    coarsest: DenseCholesky,
+    settings: AmgSettings,
+    /// Σ nnz over all levels / nnz of the finest: the cost of a cycle in fine mat-vecs,
+    /// per smoothing sweep.
+    pub operator_complexity: f64,
+    /// Unknowns on each level, finest first.
+    pub sizes: Vec<usize>,
+}
+
+impl AmgHierarchy {
+    /// Builds the hierarchy of the symmetric positive (semi-)definite `a`.
+    pub fn build(a: &CsrMatrix, settings: AmgSettings) -> Self {
+        let mut levels = Vec::new();
+        let mut current = a.clone();
+        let fine_nnz = a.val.len().max(1);
+        let mut total_nnz = a.val.len();
+        let mut sizes = vec![a.n()];
+        while current.n() > settings.coarse_size && levels.len() + 1 < settings.max_levels {
+            let first = pairwise_aggregates(&current, settings.strength);
+            let mid = galerkin(&current, &first);
+            let second = pairwise_aggregates(&mid.matrix, settings.strength);
+            let aggregate: Vec<u32> = first.iter().map(|&c| second[c as usize]).collect();
+            // Pᵀ A P = P₂ᵀ (P₁ᵀ A P₁) P₂: the second product runs on the smaller matrix.
+            let coarse_matrix = galerkin(&mid.matrix, &second).matrix;
+            let coarse = Coarse {
+                matrix: coarse_matrix,
+                ..aggregate_members(&aggregate)
+            };
+            if coarse.matrix.n() as f64 > 0.9 * current.n() as f64 {
+                break; // coarsening stalled (unknowns without strong neighbours)
+            }
+            total_nnz += coarse.matrix.val.len();
+            sizes.push(coarse.matrix.n());
+            let w = settings.jacobi_weight;
+            let inv = current
+                .diagonal()
+                .iter()
+                .map(|&d| if d > 0.0 { w / d } else { 0.0 })
+                .collect();
+            let next = coarse.matrix;
+            levels.push(Level {
+                fine: std::mem::replace(&mut current, next),
+                fine_weighted_inv_diag: inv,
+                aggregate,
+                member_start: coarse.member_start,
+                members: coarse.members,
+            });
+        }
+        Self {
+            levels,
+            coarsest: DenseCholesky::factor(&current),
+            settings,
+            operator_complexity: total_nnz as f64 / fine_nnz as f64,
+            sizes,
+        }
+    }
+
+    /// Number of levels, the finest and the coarsest included.
+    pub fn level_count(&self) -> usize {
+        self.levels.len() + 1
+    }
+
+    /// Whether the cycle is a K-cycle, which is not a fixed linear operator.
+    pub fn is_nonlinear(&self) -> bool {
+        self.settings.k_cycle && self.levels.len() > 1
+    }
+
+    /// z = M⁻¹ r: one cycle from z = 0.
+    pub fn apply(&self, r: &[f64], z: &mut [f64]) {
+        self.cycle(0, r, z);
+    }
+
+    fn cycle(&self, depth: usize, b: &[f64], x: &mut [f64]) {
+        let Some(level) = self.levels.get(depth) else {
+            self.coarsest.solve(b, x);
+            return;
+        };
+        let a = &level.fine;
+        let inv = &level.fine_weighted_inv_diag;
+        let n = b.len();
+        // Pre-smoothing from x = 0: the first sweep is x = ω D⁻¹ b.
+        x.par_iter_mut()
+            .zip(b)
+            .zip(inv)
+            .for_each(|((xi, bi), di)| *xi = di * bi);
+        let mut r = vec![0.0; n];
+        for _ in 1..self.settings.sweeps {
+            jacobi_sweep(a, inv, b, x, &mut r);
+        }
+        residual(a, b, x, &mut r);
+        // Restrict: the coarse right-hand side sums the residual over each aggregate.
+        let nc = level.member_start.len() - 1;
+        let bc: Vec<f64> = (0..nc)
+            .into_par_iter()
+            .map(|c| {
+                level.members[level.member_start[c]..level.member_start[c + 1]]
+                    .iter()
+                    .map(|&i| r[i as usize])
+                    .sum()
+            })
+            .collect();
+        let mut xc = vec![0.0; nc];
+        if self.settings.k_cycle && depth + 1 < self.levels.len() {
+            self.k_step(depth + 1, &bc, &mut xc);
+        } else {
+            self.cycle(depth + 1, &bc, &mut xc);
+        }
+        let s = self.settings.coarse_scale;
+        x.par_iter_mut()
+            .zip(&level.aggregate)
+            .for_each(|(xi, &c)| *xi += s * xc[c as usize]);
+        for _ in 0..self.settings.sweeps {
+            jacobi_sweep(a, inv, b, x, &mut r);
+        }
+    }
+}
+
+impl AmgHierarchy {
+    /// Two steps of flexible CG on level `depth` (A x = b from x = 0), each
+    /// preconditioned by one cycle of that level (Notay's K-cycle).
+    fn k_step(&self, depth: usize, b: &[f64], x: &mut [f64]) {
+        let a = &self.levels[depth].fine;
+        let n = b.len();
+        let mut c1 = vec![0.0; n];
+        self.cycle(depth, b, &mut c1);
+        let mut v1 = vec![0.0; n];
+        a.mul_into(&c1, &mut v1);
+        let rho1 = dot(&c1, &v1);
+        if rho1 <= 0.0 || !rho1.is_finite() {
+            x.copy_from_slice(&c1);
+            return;
+        }
+        let alpha1 = dot(&c1, b);
+        let r: Vec<f64> = b
+            .par_iter()
+            .zip(&v1)
+            .map(|(bi, vi)| bi - alpha1 / rho1 * vi)
+            .collect();
+        let t = self.settings.k_cycle_tolerance;
+        if dot(&r, &r) <= t * t * dot(b, b) {
+            x.par_iter_mut()
+                .zip(&c1)
+                .for_each(|(xi, ci)| *xi = alpha1 / rho1 * ci);
+            return;
+        }
+        let mut c2 = vec![0.0; n];
+        self.cycle(depth, &r, &mut c2);
+        let mut v2 = vec![0.0; n];
+        a.mul_into(&c2, &mut v2);
+        let (gamma, beta, alpha2) = (dot(&c2, &v1), dot(&c2, &v2), dot(&c2, &r));
+        let rho2 = beta - gamma * gamma / rho1;
+        if rho2 <= 0.0 || !rho2.is_finite() {
+            x.par_iter_mut()
+                .zip(&c1)
+                .for_each(|(xi, ci)| *xi = alpha1 / rho1 * ci);
+            return;
+        }
+        let w1 = alpha1 / rho1 - gamma * alpha2 / (rho1 * rho2);
+        let w2 = alpha2 / rho2;
+        x.par_iter_mut()
+            .zip(&c1)
+            .zip(&c2)
+            .for_each(|((xi, p), q)| *xi = w1 * p + w2 * q);
+    }
+}
+
+/// Below this many rows a level runs serially: rayon's task overhead would cost
+/// more than the work.
+const SERIAL_BELOW: usize = 4096;
+
+/// out_i = f(i, Σ_j a_ij x_j) for every row, in parallel on large matrices.
+fn rowwise(a: &CsrMatrix, x: &[f64], out: &mut [f64], f: impl Fn(usize, f64) -> f64 + Sync) {
+    let row = |i: usize| {
+        let mut s = 0.0;
+        for k in a.row_start[i]..a.row_start[i + 1] {
+            s += a.val[k] * x[a.col[k] as usize];
+        }
+        f(i, s)
+    };
+    if out.len() < SERIAL_BELOW {
+        out.iter_mut().enumerate().for_each(|(i, o)| *o = row(i));
+    } else {
+        out.par_iter_mut()
+            .enumerate()
+            .for_each(|(i, o)| *o = row(i));
+    }
+}
+
+/// r = b − A x.
+fn residual(a: &CsrMatrix, b: &[f64], x: &[f64], r: &mut [f64]) {
+    rowwise(a, x, r, |i, ax| b[i] - ax);
+}
+
+/// One damped Jacobi sweep, x ← x + ω D⁻¹ (b − A x), in one pass over A
+/// (`scratch` receives the new x, then the two are swapped).
+fn jacobi_sweep(a: &CsrMatrix, inv: &[f64], b: &[f64], x: &mut [f64], scratch: &mut [f64]) {
+    rowwise(a, x, scratch, |i, ax| x[i] + inv[i] * (b[i] - ax));
+    x.copy_from_slice(scratch);
+}
+
+/// One pass of pairwise matching: each unknown, in index order, is paired with its
+/// strongest strong neighbour that is still unpaired, or left alone. Returns the
+/// coarse index of every unknown (coarse indices in order of first appearance).
+fn pairwise_aggregates(a: &CsrMatrix, strength: f64) -> Vec<u32> {
+    let n = a.n();
+    let mut aggregate = vec![u32::MAX; n];
+    let mut next = 0u32;
+    for i in 0..n {
+        if aggregate[i] != u32::MAX {
+            continue;
+        }
+        let row = a.row_start[i]..a.row_start[i + 1];
+        let strongest = row
+            .clone()
+            .filter(|&k| a.col[k] as usize != i)
+            .map(|k| -a.val[k])
+            .fold(0.0f64, f64::max);
+        let mut best: Option<(usize, f64)> = None;
+        if strongest > 0.0 {
+            for k in row {
+                let j = a.col[k] as usize;
+                let s = -a.val[k];
+                if j != i
+                    && aggregate[j] == u32::MAX
+                    && s >= strength * strongest
+                    && best.is_none_or(|(_, b)| s > b)
+                {
+                    best = Some((j, s));
+                }
+            }
+        }
+        aggregate[i] = next;
+        if let Some((j, _)) = best {
+            aggregate[j] = next;
+        }
+        next += 1;
+    }
+    aggregate
+}
+
+/// The members of each aggregate (counting sort, ascending inside each), with an
+/// empty matrix.
+fn aggregate_members(aggregate: &[u32]) -> Coarse {
+    let nc = aggregate.iter().map(|&c| c as usize + 1).max().unwrap_or(0);
+    let mut member_start = vec![0usize; nc + 1];
+    for &c in aggregate {
+        member_start[c as usize + 1] += 1;
+    }
+    for c in 0..nc {
+        member_start[c + 1] += member_start[c];
+    }
+    let mut fill = member_start.clone();
+    let mut members = vec![0u32; aggregate.len()];
+    for (i, &c) in aggregate.iter().enumerate() {
+        members[fill[c as usize]] = i as u32;
+        fill[c as usize] += 1;
+    }
+    Coarse {
+        matrix: CsrMatrix::default(),
+        member_start,
+        members,
+    }
+}
+
+/// A coarse matrix and the members of each aggregate.
+struct Coarse {
+    matrix: CsrMatrix,
+    member_start: Vec<usize>,
+    members: Vec<u32>,
+}
+
+/// Pᵀ A P for the piecewise-constant P of `aggregate`: entry (I, J) sums a_ij over
+/// i ∈ I, j ∈ J. Rows are built in parallel, each summed in a fixed order.
+fn galerkin(a: &CsrMatrix, aggregate: &[u32]) -> Coarse {
+    let Coarse {
+        member_start,
+        members,
+        ..
+    } = aggregate_members(aggregate);
+    let nc = member_start.len() - 1;
+    let rows: Vec<Vec<(u32, f64)>> = (0..nc)
+        .into_par_iter()
+        .map_init(
+            || vec![usize::MAX; nc],
+            |slot, c| {
+                let mut row: Vec<(u32, f64)> = Vec::new();
+                for &i in &members[member_start[c]..member_start[c + 1]] {
+                    let i = i as usize;
+                    for k in a.row_start[i]..a.row_start[i + 1] {
+                        let cj = aggregate[a.col[k] as usize] as usize;
+                        if slot[cj] == usize::MAX {
+                            slot[cj] = row.len();
+                            row.push((cj as u32, a.val[k]));
+                        } else {
+                            row[slot[cj]].1 += a.val[k];
+                        }
+                    }
+                }
+                for &(cj, _) in &row {
+                    slot[cj as usize] = usize::MAX;
+                }
+                row.sort_unstable_by_key(|e| e.0);
+                row
+            },
+        )
+        .collect();
+    Coarse {
+        matrix: CsrMatrix::from_rows(rows),
+        member_start,
+        members,
+    }
+}
+
+impl DenseCholesky {
+    /// LLᵀ of a small matrix. A pivot below 1e-12 of its diagonal entry marks a
+    /// singular direction (a patch of fluid with no free surface, whose pressure is
+    /// fixed only up to a constant): it is left out of the solve.
+    fn factor(a: &CsrMatrix) -> Self {
+        let n = a.n();
+        let mut l = vec![0.0; n * n];
+        for i in 0..n {
+            for k in a.row_start[i]..a.row_start[i + 1] {
+                let j = a.col[k] as usize;
+                if j <= i {
+                    l[i * n + j] += a.val[k];
+                }
+            }
+        }
+        let mut inv_diag = vec![0.0; n];
+        for j in 0..n {
+            let original = l[j * n + j];
+            let mut d = original;
+            for k in 0..j {
+                d -= l[j * n + k] * l[j * n + k];
+            }
+            if d <= 1e-12 * original.abs() || d <= 0.0 {
+                for i in j..n {
+                    l[i * n + j] = 0.0;
+                }
+                continue;
+            }
+            let ljj = d.sqrt();
+            l[j * n + j] = ljj;
+            inv_diag[j] = 1.0 / ljj;
+            for i in j + 1..n {
+                let mut s = l[i * n + j];
+                for k in 0..j {
+                    s -= l[i * n + k] * l[j * n + k];
+                }
+                l[i * n + j] = s / ljj;
+            }
+        }
+        Self { n, l, inv_diag }
+    }
+
+    fn solve(&self, b: &[f64], x: &mut [f64]) {
+        let n = self.n;
+        // L y = b, then Lᵀ x = y (column i of Lᵀ is row i of L).
+        for i in 0..n {
+            let row = &self.l[i * n..i * n + i];
+            let s = b[i] - row.iter().zip(&x[..i]).map(|(l, y)| l * y).sum::<f64>();
+            x[i] = s * self.inv_diag[i];
+        }
+        for i in (0..n).rev() {
+            x[i] *= self.inv_diag[i];
+            let xi = x[i];
+            let row = &self.l[i * n..i * n + i];
+            for (xk, l) in x[..i].iter_mut().zip(row) {
+                *xk -= l * xi;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// 5-point Laplacian on an m × m grid, Dirichlet outside.
+    fn laplace_2d(m: usize) -> CsrMatrix {
+        let id = |x: usize, y: usize| (y * m + x) as u32;
+        let rows = (0..m * m)
+            .map(|k| {
+                let (x, y) = (k % m, k / m);
+                let mut r = vec![(k as u32, 4.0)];
+                if x > 0 {
+                    r.push((id(x - 1, y), -1.0));
+                }
+                if x + 1 < m {
+                    r.push((id(x + 1, y), -1.0));
+                }
+                if y > 0 {
+                    r.push((id(x, y - 1), -1.0));
+                }
+                if y + 1 < m {
+                    r.push((id(x, y + 1), -1.0));
+                }
+                r.sort_unstable_by_key(|e| e.0);
+                r
+            })
+            .collect();
+        CsrMatrix::from_rows(rows)
+    }
+
+    #[test]
+    fn galerkin_sums_the_entries_between_aggregates() {
+        let a = laplace_2d(4);
+        let aggregate: Vec<u32> = (0..16u32)
+            .map(|k| (k % 4) / 2 + 2 * ((k / 4) / 2))
+            .collect();
+        let c = galerkin(&a, &aggregate);
+        assert_eq!(c.matrix.n(), 4);
+        // Dense Pᵀ A P.
+        for ci in 0..4 {
+            for cj in 0..4 {
+                let mut s = 0.0;
+                for i in 0..16 {
+                    for j in 0..16 {
+                        if aggregate[i] == ci && aggregate[j] == cj {
+                            s += a.get(i, j);
+                        }
+                    }
+                }
+                assert_eq!(c.matrix.get(ci as usize, cj as usize), s);
+            }
+        }
+        assert_eq!(c.matrix.asymmetry(), 0.0);
+    }
+
+    #[test]
+    fn aggregates_hold_at_most_four_and_cover_everything() {
+        let a = laplace_2d(30);
+        let h = AmgHierarchy::build(&a, AmgSettings::default());
+        assert!(h.level_count() >= 3, "levels {:?}", h.sizes);
+        for w in h.sizes.windows(2) {
+            assert!(w[1] * 4 >= w[0] && w[1] < w[0], "sizes {:?}", h.sizes);
+        }
+        let lv = &h.levels[0];
+        let mut count = vec![0; h.sizes[1]];
+        for &c in &lv.aggregate {
+            count[c as usize] += 1;
+        }
+        assert!(count.iter().all(|&k| (1..=4).contains(&k)));
+        assert!(h.operator_complexity < 2.0, "{}", h.operator_complexity);
+    }
+
+    #[test]
+    fn dense_cholesky_solves_the_coarse_problem() {
+        let a = laplace_2d(8);
+        let c = DenseCholesky::factor(&a);
+        let exact: Vec<f64> = (0..64).map(|i| (i as f64 * 0.3).cos()).collect();
+        let mut b = vec![0.0; 64];
+        a.mul_into(&exact, &mut b);
+        let mut x = vec![0.0; 64];
+        c.solve(&b, &mut x);
+        for i in 0..64 {
+            assert!((x[i] - exact[i]).abs() < 1e-10);
+        }
+    }
+
+    #[test]
+    fn the_cycle_is_a_symmetric_positive_definite_operator() {
+        // CG needs M⁻¹ symmetric positive definite: check ⟨u, M⁻¹v⟩ = ⟨M⁻¹u, v⟩, ⟨u, M⁻¹u⟩ > 0.
+        let a = laplace_2d(25);
+        let h = AmgHierarchy::build(&a, AmgSettings::default());
+        let n = a.n();
+        let u: Vec<f64> = (0..n).map(|i| ((i * 7919) % 13) as f64 - 6.0).collect();
+        let v: Vec<f64> = (0..n).map(|i| ((i * 104_729) % 11) as f64 - 5.0).collect();
+        let (mut mu, mut mv) = (vec![0.0; n], vec![0.0; n]);
+        h.apply(&u, &mut mu);
+        h.apply(&v, &mut mv);
+        let (x, y) = (dot(&u, &mv), dot(&mu, &v));
+        assert!((x - y).abs() < 1e-10 * x.abs().max(1.0), "{x} vs {y}");
+        assert!(dot(&u, &mu) > 0.0);
+    }
+
+    #[test]
+    fn cg_iterations_do_not_grow_with_the_grid() {
+        use crate::pressure::cg::{solve_pcg_with, Preconditioning};
+        let mut counts = Vec::new();
+        for m in [32, 64, 128, 256] {
+            let a = laplace_2d(m);
+            let n = a.n();
+            let b: Vec<f64> = (0..n)
+                .map(|i| ((i * 7919) % 101) as f64 / 50.0 - 1.0)
+                .collect();
+            let pre = Preconditioning::Amg(AmgHierarchy::build(&a, AmgSettings::default()));
+            let mut x = vec![0.0; n];
+            let s = solve_pcg_with(&a, &b, &mut x, 1e-8, 500, &pre);
+            assert!(s.converged);
+            counts.push(s.iterations);
+        }
+        eprintln!("AMG-CG iterations for m = 32, 64, 128, 256: {counts:?}");
+        // Jacobi-CG would need about 2× more for each doubling of m.
+        assert!(counts[3] <= counts[0] + 4, "{counts:?}");
+        assert!(counts[3] <= 20, "{counts:?}");
+    }
+}
