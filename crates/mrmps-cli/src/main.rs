@@ -1,5 +1,6 @@
 //! `mrmps`: the command line of the mrmps solver.
 
+mod bench;
 mod case;
 mod plot;
 mod run;
@@ -101,6 +102,66 @@ enum Command {
         #[arg(long, value_enum)]
         kind: Option<validate::Kind>,
     },
+    /// Measure the cost of the solver against problem size: fixed cases at several
+    /// sizes, one table row per size, and the fitted cost exponents.
+    ///
+    /// Families: `hydrostatic` (cases/hydrostatic_a1.toml) and `dam-break`
+    /// (cases/dam_break_single.toml), started from t = 0. For each target number of
+    /// fluid particles the spacing scale is chosen so that the fluid count is about
+    /// the target (the count goes like 1/scale²). Each row runs in its own child
+    /// process, so that its peak memory (VmHWM) is its own.
+    ///
+    /// Timed steps per size: min(N, max(3, ⌊2e6 / target⌋)) with N = --steps, after
+    /// --warmup untimed steps: 20 up to 100k fluid particles, 6 at 300k, 3 at 1M.
+    ///
+    /// Columns: family; particles (fluid + wall + dummy) and fluid; timed steps;
+    /// seconds per step; particle-steps per second (particles × steps / seconds);
+    /// mean PPE iterations per step; share of the step (of the sum of the phase
+    /// timers) and milliseconds per step of the neighbour search, PPE assembly, PPE
+    /// solve and the rest; rayon threads; peak resident memory of the row's process
+    /// (MiB) and bytes per particle (VmHWM growth over the row / particles). Then the
+    /// exponents of seconds per step and of PPE iterations against particles
+    /// (least squares on log-log, per family).
+    ///
+    /// Exit code 3 when a row failed (the others still run).
+    Bench {
+        /// Which case families.
+        #[arg(long, value_enum, default_value = "all")]
+        family: bench::Family,
+        /// Target fluid particle counts, comma separated (suffix k or M allowed)
+        /// [default: 10000,30000,100000,300000,1000000].
+        #[arg(long, value_delimiter = ',', value_parser = bench::parse_size, value_name = "N,N,..")]
+        sizes: Vec<u64>,
+        /// Timed steps per size N, capped for large sizes: min(N, max(3, ⌊2e6 / target⌋))
+        /// [default: 20].
+        #[arg(long, value_name = "N")]
+        steps: Option<usize>,
+        /// Untimed steps before the timed ones, from t = 0.
+        #[arg(long, value_name = "N", default_value_t = 2)]
+        warmup: usize,
+        /// Rayon threads [default: rayon's default, the number of cores or RAYON_NUM_THREADS].
+        #[arg(long, value_name = "N")]
+        threads: Option<usize>,
+        /// Override a key of every case, e.g. --set solver.ppe_preconditioner=amg (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        overrides: Vec<String>,
+        /// Write the table and the fits as JSON.
+        #[arg(long, value_name = "FILE")]
+        json: Option<PathBuf>,
+        /// Write the table and the fits as Markdown.
+        #[arg(long, value_name = "FILE")]
+        markdown: Option<PathBuf>,
+        /// No progress lines on stderr.
+        #[arg(long)]
+        quiet: bool,
+        /// Run one row (one family, one size) in this process and print it as one
+        /// JSON line (how the bench runs each row in a child process).
+        #[arg(long, hide = true)]
+        single_row: bool,
+        /// The spacing scale of --single-row (chosen by the parent).
+        #[arg(long, hide = true)]
+        spacing_scale: Option<f64>,
+    },
 }
 
 fn main() -> ExitCode {
@@ -186,6 +247,35 @@ fn main() -> ExitCode {
         Command::Validate { dir, compare, kind } => {
             validate::command(&validate::Options { dir, compare, kind })
         }
+        Command::Bench {
+            family,
+            sizes,
+            steps,
+            warmup,
+            threads,
+            overrides,
+            json,
+            markdown,
+            quiet,
+            single_row,
+            spacing_scale,
+        } => bench::command(&bench::Options {
+            family,
+            sizes: if sizes.is_empty() {
+                bench::DEFAULT_SIZES.to_vec()
+            } else {
+                sizes
+            },
+            steps,
+            warmup,
+            threads,
+            overrides,
+            json,
+            markdown,
+            quiet,
+            single_row,
+            spacing_scale,
+        }),
     }
 }
 

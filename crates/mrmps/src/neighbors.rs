@@ -24,6 +24,31 @@ impl NeighborList {
         &self.index[self.start[i]..self.start[i + 1]]
     }
 
+    /// The sub-list of the pairs closer than `radius` (≤ the list's radius) at `pos`,
+    /// for the operators with the shorter radius r_e: they then skip the pairs
+    /// that only the Laplacian needs.
+    pub fn within(&self, pos: &[[f64; 2]], radius: f64) -> NeighborList {
+        debug_assert!(radius <= self.radius);
+        let r2 = radius * radius;
+        let n = self.start.len().saturating_sub(1);
+        let lists: Vec<Vec<u32>> = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                let p = pos[i];
+                self.of(i)
+                    .iter()
+                    .copied()
+                    .filter(|&j| {
+                        let q = pos[j as usize];
+                        let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+                        dx * dx + dy * dy < r2
+                    })
+                    .collect()
+            })
+            .collect();
+        from_lists(lists, radius)
+    }
+
     /// Total number of stored pairs (each unordered pair counted twice).
     pub fn pair_count(&self) -> usize {
         self.index.len()
@@ -101,7 +126,12 @@ pub fn build(pos: &[[f64; 2]], radius: f64) -> NeighborList {
             out
         })
         .collect();
-    let mut start = Vec::with_capacity(n + 1);
+    from_lists(lists, radius)
+}
+
+/// Packs per-particle lists into the compressed form.
+fn from_lists(lists: Vec<Vec<u32>>, radius: f64) -> NeighborList {
+    let mut start = Vec::with_capacity(lists.len() + 1);
     start.push(0);
     for l in &lists {
         start.push(start.last().copied().unwrap_or(0) + l.len());
@@ -150,6 +180,19 @@ mod tests {
                 assert_eq!(list.of(i), expected.as_slice(), "particle {i}");
             }
         }
+    }
+
+    #[test]
+    fn a_sub_list_equals_a_list_built_at_the_smaller_radius() {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(11);
+        let pos: Vec<[f64; 2]> = (0..600)
+            .map(|_| [rng.random_range(0.0..1.0), rng.random_range(0.0..0.5)])
+            .collect();
+        let long = build(&pos, 0.12);
+        let short = long.within(&pos, 0.05);
+        let direct = build(&pos, 0.05);
+        assert_eq!(short.start, direct.start);
+        assert_eq!(short.index, direct.index);
     }
 
     #[test]

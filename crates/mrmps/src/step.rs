@@ -174,14 +174,26 @@ impl Simulation {
             self.physics.gravity,
         );
         let k = self.solver.kernel;
-        let list = neighbors::build(&self.particles.pos, r.re_lap + 0.5 * r.spacing);
+        let skin = 0.5 * r.spacing;
+        let list = neighbors::build(&self.particles.pos, r.re_lap + skin);
+        // The pairs within r_e (and the stabilisers' ranges) for every operator but
+        // the Laplacian: about a third of the long list.
+        let short_radius =
+            r.re.max(self.solver.pair_stabilizer.cutoff * r.spacing)
+                .max(self.solver.collision.distance * r.spacing)
+                + skin;
+        let short = if short_radius < list.radius {
+            list.within(&self.particles.pos, short_radius)
+        } else {
+            list.clone()
+        };
         let t1 = Instant::now();
         self.timers.neighbor_search += (t1 - t0).as_secs_f64();
 
         let p = &self.particles;
         let is_fluid = |i: usize| p.kind[i] == Kind::Fluid;
         // Number density at r^k for the γ term of eq. 11.
-        let n_k = number_density(&p.pos, &list, k, r.re);
+        let n_k = number_density(&p.pos, &short, k, r.re);
         // Stage 1: explicit viscosity (eq. 8 on u) and gravity, u* and r*.
         let lap_u = laplacian_vector(&p.pos, &p.vel, &list, &self.laplacian(), is_fluid);
         let gmag = g[0].hypot(g[1]);
@@ -190,7 +202,7 @@ impl Simulation {
                 pos,
                 &p.kind,
                 &p.spacing,
-                &list,
+                &short,
                 &self.solver.pair_stabilizer,
                 gmag,
                 r.n0,
@@ -215,7 +227,7 @@ impl Simulation {
                 &vel_star,
                 &p.kind,
                 &p.spacing,
-                &list,
+                &short,
                 &self.solver.collision,
             );
             for i in 0..p.len() {
@@ -228,13 +240,13 @@ impl Simulation {
         let t_stage2 = Instant::now();
         self.timers.other += (t_stage2 - t1).as_secs_f64();
         // Stage 2: number density and free surface at r*, then the PPE (eq. 11).
-        let n_star = number_density(&pos_star, &list, k, r.re);
-        let f_star = asymmetry(&pos_star, &list, k, r.re, r.n0);
+        let n_star = number_density(&pos_star, &short, k, r.re);
+        let f_star = asymmetry(&pos_star, &short, k, r.re, r.n0);
         let test = self.surface_test();
         let free_surface: Vec<bool> = (0..p.len())
             .map(|i| p.kind[i] != Kind::Dummy && test.is_surface(n_star[i], f_star[i]))
             .collect();
-        let div = divergence(&pos_star, &vel_star, &list, k, r.re, r.n0, |i| {
+        let div = divergence(&pos_star, &vel_star, &short, k, r.re, r.n0, |i| {
             p.kind[i] != Kind::Dummy
         });
         let gamma = self.solver.gamma;
@@ -312,7 +324,7 @@ impl Simulation {
         let mut grad = pressure_gradient(
             &pos_star,
             &pressure,
-            &list,
+            &short,
             k,
             r.re,
             r.n0,
@@ -323,7 +335,7 @@ impl Simulation {
         if self.solver.gradient_correction == GradientCorrection::Interior {
             let inv = inverse_moment_matrices(
                 &pos_star,
-                &list,
+                &short,
                 k,
                 r.re,
                 r.n0,
@@ -360,7 +372,7 @@ impl Simulation {
                     spacing: &p.spacing,
                     free_surface: &free_surface,
                 },
-                &list,
+                &short,
                 k,
                 r.re,
                 r.n0,

@@ -15,10 +15,13 @@ pub use laplacian::{laplacian_scalar, laplacian_vector};
 pub use number_density::number_density;
 
 /// Offset r_j − r_i and distance |r_j − r_i|.
+///
+/// √(dx² + dy²) rather than `hypot`: libm's hypot guards against overflow that
+/// particle distances never reach, and took a third of the step in a profile.
 #[inline]
 pub(crate) fn offset(pos: &[[f64; 2]], i: usize, j: usize) -> ([f64; 2], f64) {
     let d = [pos[j][0] - pos[i][0], pos[j][1] - pos[i][1]];
-    (d, d[0].hypot(d[1]))
+    (d, (d[0] * d[0] + d[1] * d[1]).sqrt())
 }
 
 /// Space dimension d of the operators.

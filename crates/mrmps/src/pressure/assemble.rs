@@ -37,6 +37,9 @@ pub struct PpeCoefficients {
     pub compressibility_diagonal: f64,
 }
 
+/// Rows assembled by one parallel task.
+const ROWS_PER_CHUNK: usize = 256;
+
 /// Assembles the PPE; `source[i]` is b_i of eq. 11 for every particle.
 pub fn assemble_ppe(
     pos: &[[f64; 2]],
@@ -55,34 +58,71 @@ pub fn assemble_ppe(
             particle_of.push(i as u32);
         }
     }
-    let rows: Vec<Vec<(u32, f64)>> = particle_of
-        .par_iter()
-        .map(|&pi| {
-            let i = pi as usize;
-            let mut row = Vec::with_capacity(list.of(i).len() + 1);
-            let mut diag = c.compressibility_diagonal;
-            for &j in list.of(i) {
-                let j = j as usize;
-                if kind[j] == Kind::Dummy {
-                    continue;
+    // Rows straight into CSR, in parallel chunks of rows. Neighbour lists are sorted
+    // and unknowns are numbered in particle order, so the columns of a row come out
+    // sorted; the diagonal is inserted at its place.
+    let chunks: Vec<(Vec<usize>, Vec<u32>, Vec<f64>)> = particle_of
+        .par_chunks(ROWS_PER_CHUNK)
+        .map(|rows| {
+            let mut len = Vec::with_capacity(rows.len());
+            let mut col = Vec::with_capacity(rows.len() * 48);
+            let mut val = Vec::with_capacity(rows.len() * 48);
+            for &pi in rows {
+                let i = pi as usize;
+                let me = unknown_of[i];
+                let first = col.len();
+                let mut diag = c.compressibility_diagonal;
+                let mut diag_at = usize::MAX;
+                for &j in list.of(i) {
+                    let j = j as usize;
+                    if kind[j] == Kind::Dummy {
+                        continue;
+                    }
+                    let a = c.laplacian.pair_coefficient(offset(pos, i, j).1);
+                    if a == 0.0 {
+                        continue;
+                    }
+                    diag += a;
+                    let u = unknown_of[j];
+                    if u != u32::MAX {
+                        if diag_at == usize::MAX && u > me {
+                            diag_at = col.len();
+                            col.push(me);
+                            val.push(0.0);
+                        }
+                        col.push(u);
+                        val.push(-a);
+                    }
                 }
-                let a = c.laplacian.pair_coefficient(offset(pos, i, j).1);
-                if a == 0.0 {
-                    continue;
+                if diag_at == usize::MAX {
+                    diag_at = col.len();
+                    col.push(me);
+                    val.push(0.0);
                 }
-                diag += a;
-                if unknown_of[j] != u32::MAX {
-                    row.push((unknown_of[j], -a));
-                }
+                val[diag_at] = diag;
+                len.push(col.len() - first);
             }
-            row.push((unknown_of[i], diag));
-            row.sort_unstable_by_key(|e| e.0);
-            row
+            (len, col, val)
         })
         .collect();
+    let nnz = chunks.iter().map(|c| c.1.len()).sum();
+    let mut matrix = CsrMatrix {
+        row_start: Vec::with_capacity(particle_of.len() + 1),
+        col: Vec::with_capacity(nnz),
+        val: Vec::with_capacity(nnz),
+    };
+    matrix.row_start.push(0);
+    for (len, col, val) in chunks {
+        for l in len {
+            let last = *matrix.row_start.last().unwrap_or(&0);
+            matrix.row_start.push(last + l);
+        }
+        matrix.col.extend_from_slice(&col);
+        matrix.val.extend_from_slice(&val);
+    }
     let rhs = particle_of.iter().map(|&i| -source[i as usize]).collect();
     PpeSystem {
-        matrix: CsrMatrix::from_rows(rows),
+        matrix,
         rhs,
         unknown_of,
         particle_of,
@@ -177,6 +217,12 @@ mod tests {
             .collect();
         let sys = assemble_ppe(&p.pos, &p.kind, &surface, &list, &source, &coefficients(&r));
         assert!(sys.matrix.n() > 30);
+        // Every row holds its diagonal, columns strictly ascending.
+        for i in 0..sys.matrix.n() {
+            let cols = &sys.matrix.col[sys.matrix.row_start[i]..sys.matrix.row_start[i + 1]];
+            assert!(cols.windows(2).all(|w| w[0] < w[1]), "row {i}: {cols:?}");
+            assert!(cols.contains(&(i as u32)), "row {i} lacks its diagonal");
+        }
         assert!(
             sys.matrix.asymmetry() < 1e-14,
             "asymmetry {}",
