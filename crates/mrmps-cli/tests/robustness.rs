@@ -417,7 +417,11 @@ fn an_injected_instability_stops_with_a_reason_and_exit_code_3() {
             "left_domain",
         ),
         (
-            &["solver.ppe_max_iterations=3"][..],
+            // Jacobi: AMG converges within 3 iterations on this small tank.
+            &[
+                "solver.ppe_max_iterations=3",
+                "solver.ppe_preconditioner=jacobi",
+            ][..],
             "pressure solve did not converge at step 0",
             "ppe_not_converged",
         ),

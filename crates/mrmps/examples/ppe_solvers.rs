@@ -20,6 +20,12 @@ use mrmps::reference::ReferenceValues;
 use std::time::Instant;
 
 fn main() {
+    // Run on a rayon worker: a parallel loop called from outside the pool pays a
+    // thread hand-over each time.
+    rayon::scope(|_| compare());
+}
+
+fn compare() {
     let sizes: Vec<f64> = std::env::args()
         .skip(1)
         .map(|a| a.parse().expect("H/d values"))

@@ -31,22 +31,23 @@ impl NeighborList {
         debug_assert!(radius <= self.radius);
         let r2 = radius * radius;
         let n = self.start.len().saturating_sub(1);
-        let lists: Vec<Vec<u32>> = (0..n)
+        let close = |i: usize, j: u32| {
+            let (p, q) = (pos[i], pos[j as usize]);
+            let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+            dx * dx + dy * dy < r2
+        };
+        let counts: Vec<usize> = (0..n)
             .into_par_iter()
-            .map(|i| {
-                let p = pos[i];
-                self.of(i)
-                    .iter()
-                    .copied()
-                    .filter(|&j| {
-                        let q = pos[j as usize];
-                        let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
-                        dx * dx + dy * dy < r2
-                    })
-                    .collect()
-            })
+            .map(|i| self.of(i).iter().filter(|&&j| close(i, j)).count())
             .collect();
-        from_lists(lists, radius)
+        fill_compressed(&counts, radius, |i, out| {
+            for (o, j) in out
+                .iter_mut()
+                .zip(self.of(i).iter().copied().filter(|&j| close(i, j)))
+            {
+                *o = j;
+            }
+        })
     }
 
     /// Total number of stored pairs (each unordered pair counted twice).
@@ -104,42 +105,67 @@ pub fn build(pos: &[[f64; 2]], radius: f64) -> NeighborList {
         fill[c] += 1;
     }
     let r2 = radius * radius;
-    let lists: Vec<Vec<u32>> = (0..n)
-        .into_par_iter()
-        .map(|i| {
-            let p = pos[i];
-            let (cx, cy) = cell_of(&p);
-            let mut out = Vec::with_capacity(64);
-            for y in cy.saturating_sub(1)..=(cy + 1).min(dims[1] - 1) {
-                for x in cx.saturating_sub(1)..=(cx + 1).min(dims[0] - 1) {
-                    let c = y * dims[0] + x;
-                    for &j in &sorted[cell_start[c]..cell_start[c + 1]] {
-                        let q = pos[j as usize];
-                        let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
-                        if j as usize != i && dx * dx + dy * dy < r2 {
-                            out.push(j);
-                        }
-                    }
+    // Two passes straight into the compressed form: count, then fill and sort each
+    // particle's slice in place (no list per particle).
+    let visit = |i: usize, f: &mut dyn FnMut(u32)| {
+        let p = pos[i];
+        let (cx, cy) = cell_of(&p);
+        for y in cy.saturating_sub(1)..=(cy + 1).min(dims[1] - 1) {
+            let row = y * dims[0];
+            let (c0, c1) = (row + cx.saturating_sub(1), row + (cx + 1).min(dims[0] - 1));
+            // The cells of one row are contiguous in `sorted`.
+            for &j in &sorted[cell_start[c0]..cell_start[c1 + 1]] {
+                let q = pos[j as usize];
+                let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+                if dx * dx + dy * dy < r2 && j as usize != i {
+                    f(j);
                 }
             }
-            out.sort_unstable();
-            out
+        }
+    };
+    let counts: Vec<usize> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let mut c = 0;
+            visit(i, &mut |_| c += 1);
+            c
         })
         .collect();
-    from_lists(lists, radius)
+    fill_compressed(&counts, radius, |i, out| {
+        let mut k = 0;
+        visit(i, &mut |j| {
+            out[k] = j;
+            k += 1;
+        });
+        out.sort_unstable();
+    })
 }
 
-/// Packs per-particle lists into the compressed form.
-fn from_lists(lists: Vec<Vec<u32>>, radius: f64) -> NeighborList {
-    let mut start = Vec::with_capacity(lists.len() + 1);
+/// The compressed list with `counts[i]` neighbours for particle i, each slice
+/// written by `fill(i, slice)` in parallel.
+fn fill_compressed(
+    counts: &[usize],
+    radius: f64,
+    fill: impl Fn(usize, &mut [u32]) + Sync,
+) -> NeighborList {
+    let n = counts.len();
+    let mut start = Vec::with_capacity(n + 1);
     start.push(0);
-    for l in &lists {
-        start.push(start.last().copied().unwrap_or(0) + l.len());
+    for c in counts {
+        start.push(start.last().copied().unwrap_or(0) + c);
     }
-    let mut index = Vec::with_capacity(*start.last().unwrap_or(&0));
-    for l in lists {
-        index.extend_from_slice(&l);
+    let mut index = vec![0u32; start[n]];
+    let mut slices: Vec<&mut [u32]> = Vec::with_capacity(n);
+    let mut rest = index.as_mut_slice();
+    for c in counts {
+        let (head, tail) = rest.split_at_mut(*c);
+        slices.push(head);
+        rest = tail;
     }
+    slices
+        .into_par_iter()
+        .enumerate()
+        .for_each(|(i, out)| fill(i, out));
     NeighborList {
         start,
         index,

@@ -117,11 +117,12 @@ pub enum LeavePolicy {
 #[serde(rename_all = "snake_case")]
 pub enum Preconditioner {
     /// Diagonal scaling: cheapest per iteration, iterations grow like √N.
-    #[default]
     Jacobi,
     /// Incomplete Cholesky without fill, IC(0): fewer iterations, serial triangular solves.
     Ic0,
-    /// Aggregation algebraic multigrid, one V-cycle per iteration (pressure/amg.rs).
+    /// Aggregation algebraic multigrid, one K-cycle per iteration (pressure/amg.rs):
+    /// iterations flat in N. The default (docs/PERFORMANCE.md has the comparison).
+    #[default]
     Amg,
 }
 
@@ -254,7 +255,7 @@ impl Default for SolverParams {
             compressibility: 0.0,
             ppe_tolerance: 1e-8,
             ppe_max_iterations: 20_000,
-            ppe_preconditioner: Preconditioner::Jacobi,
+            ppe_preconditioner: Preconditioner::Amg,
             collision: Collision::default(),
             pair_stabilizer: PairStabilizer::default(),
             shifting: Shifting::default(),

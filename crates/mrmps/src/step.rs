@@ -165,6 +165,13 @@ impl Simulation {
 
     /// Advances one time step.
     pub fn step(&mut self) -> Result<StepReport, SimError> {
+        // The step runs on a rayon worker: each of its parallel loops, called from
+        // outside the pool, would otherwise pay a thread hand-over (measured: 20 %
+        // of the PPE solve).
+        rayon::scope(|_| self.step_on_worker())
+    }
+
+    fn step_on_worker(&mut self) -> Result<StepReport, SimError> {
         let t0 = Instant::now();
         let dt = self.dt;
         let r = self.reference;

@@ -21,6 +21,7 @@
 use super::cg::dot;
 use super::csr::CsrMatrix;
 use rayon::prelude::*;
+use std::sync::Mutex;
 
 /// Settings of the hierarchy and the cycle.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -59,12 +60,14 @@ impl Default for AmgSettings {
     }
 }
 
-/// One level below the finest: its matrix and the aggregate of each finer unknown.
+/// One level that restricts to a coarser one: the aggregate of each of its
+/// unknowns and the coarser matrix. The matrix of the finest level is not copied:
+/// `apply` receives it.
 #[derive(Debug, Clone)]
 struct Level {
-    /// Matrix of the finer level (the level this one restricts from).
-    fine: CsrMatrix,
-    /// ω / a_ii of the finer matrix.
+    /// Matrix of the next coarser level.
+    coarse: CsrMatrix,
+    /// ω / a_ii of this level's matrix.
     fine_weighted_inv_diag: Vec<f64>,
     /// Coarse unknown of each finer unknown.
     aggregate: Vec<u32>,
@@ -83,11 +86,13 @@ struct DenseCholesky {
 }
 
 /// The AMG hierarchy of one matrix.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct AmgHierarchy {
     levels: Vec<Level>,
     coarsest: DenseCholesky,
     settings: AmgSettings,
+    /// A residual buffer per level.
+    scratch: Vec<Mutex<Vec<f64>>>,
     /// Σ nnz over all levels / nnz of the finest: the cost of a cycle in fine mat-vecs,
     /// per smoothing sweep.
     pub operator_complexity: f64,
@@ -98,14 +103,17 @@ pub struct AmgHierarchy {
 impl AmgHierarchy {
     /// Builds the hierarchy of the symmetric positive (semi-)definite `a`.
     pub fn build(a: &CsrMatrix, settings: AmgSettings) -> Self {
-        let mut levels = Vec::new();
-        let mut current = a.clone();
+        let mut levels: Vec<Level> = Vec::new();
         let fine_nnz = a.val.len().max(1);
         let mut total_nnz = a.val.len();
         let mut sizes = vec![a.n()];
-        while current.n() > settings.coarse_size && levels.len() + 1 < settings.max_levels {
-            let first = pairwise_aggregates(&current, settings.strength);
-            let mid = galerkin(&current, &first);
+        loop {
+            let current = levels.last().map_or(a, |l| &l.coarse);
+            if current.n() <= settings.coarse_size || levels.len() + 1 >= settings.max_levels {
+                break;
+            }
+            let first = pairwise_aggregates(current, settings.strength);
+            let mid = galerkin(current, &first);
             let second = pairwise_aggregates(&mid.matrix, settings.strength);
             let aggregate: Vec<u32> = first.iter().map(|&c| second[c as usize]).collect();
             // Pᵀ A P = P₂ᵀ (P₁ᵀ A P₁) P₂: the second product runs on the smaller matrix.
@@ -125,18 +133,20 @@ impl AmgHierarchy {
                 .iter()
                 .map(|&d| if d > 0.0 { w / d } else { 0.0 })
                 .collect();
-            let next = coarse.matrix;
             levels.push(Level {
-                fine: std::mem::replace(&mut current, next),
+                coarse: coarse.matrix,
                 fine_weighted_inv_diag: inv,
                 aggregate,
                 member_start: coarse.member_start,
                 members: coarse.members,
             });
         }
+        let coarsest = DenseCholesky::factor(levels.last().map_or(a, |l| &l.coarse));
+        let scratch = sizes.iter().map(|&n| Mutex::new(vec![0.0; n])).collect();
         Self {
             levels,
-            coarsest: DenseCholesky::factor(&current),
+            coarsest,
+            scratch,
             settings,
             operator_complexity: total_nnz as f64 / fine_nnz as f64,
             sizes,
@@ -153,52 +163,62 @@ impl AmgHierarchy {
         self.settings.k_cycle && self.levels.len() > 1
     }
 
-    /// z = M⁻¹ r: one cycle from z = 0.
-    pub fn apply(&self, r: &[f64], z: &mut [f64]) {
-        self.cycle(0, r, z);
+    /// z = M⁻¹ r: one cycle from z = 0; `a` is the matrix the hierarchy was built for.
+    pub fn apply(&self, a: &CsrMatrix, r: &[f64], z: &mut [f64]) {
+        debug_assert_eq!(a.n(), self.sizes[0]);
+        self.cycle(a, 0, r, z);
     }
 
-    fn cycle(&self, depth: usize, b: &[f64], x: &mut [f64]) {
+    /// The matrix of level `depth` (0: the finest, `a`).
+    fn matrix<'a>(&'a self, a: &'a CsrMatrix, depth: usize) -> &'a CsrMatrix {
+        if depth == 0 {
+            a
+        } else {
+            &self.levels[depth - 1].coarse
+        }
+    }
+
+    fn cycle(&self, fine: &CsrMatrix, depth: usize, b: &[f64], x: &mut [f64]) {
         let Some(level) = self.levels.get(depth) else {
             self.coarsest.solve(b, x);
             return;
         };
-        let a = &level.fine;
+        let a = self.matrix(fine, depth);
         let inv = &level.fine_weighted_inv_diag;
         let n = b.len();
         // Pre-smoothing from x = 0: the first sweep is x = ω D⁻¹ b.
-        x.par_iter_mut()
-            .zip(b)
-            .zip(inv)
-            .for_each(|((xi, bi), di)| *xi = di * bi);
-        let mut r = vec![0.0; n];
+        fill(x, |i| inv[i] * b[i]);
+        // The residual buffer of this level, allocated once: a fresh one per cycle
+        // costs page faults on the finest level. A cycle never re-enters its own level.
+        let mut buffer = self.scratch[depth]
+            .lock()
+            .unwrap_or_else(|e| e.into_inner());
+        let r = &mut buffer[..n];
         for _ in 1..self.settings.sweeps {
-            jacobi_sweep(a, inv, b, x, &mut r);
+            jacobi_sweep(a, inv, b, x, r);
         }
-        residual(a, b, x, &mut r);
+        residual(a, b, x, r);
         // Restrict: the coarse right-hand side sums the residual over each aggregate.
         let nc = level.member_start.len() - 1;
-        let bc: Vec<f64> = (0..nc)
-            .into_par_iter()
-            .map(|c| {
-                level.members[level.member_start[c]..level.member_start[c + 1]]
-                    .iter()
-                    .map(|&i| r[i as usize])
-                    .sum()
-            })
-            .collect();
+        let mut bc = vec![0.0; nc];
+        let r: &[f64] = r;
+        fill(&mut bc, |c| {
+            level.members[level.member_start[c]..level.member_start[c + 1]]
+                .iter()
+                .map(|&i| r[i as usize])
+                .sum()
+        });
         let mut xc = vec![0.0; nc];
         if self.settings.k_cycle && depth + 1 < self.levels.len() {
-            self.k_step(depth + 1, &bc, &mut xc);
+            self.k_step(fine, depth + 1, &bc, &mut xc);
         } else {
-            self.cycle(depth + 1, &bc, &mut xc);
+            self.cycle(fine, depth + 1, &bc, &mut xc);
         }
         let s = self.settings.coarse_scale;
-        x.par_iter_mut()
-            .zip(&level.aggregate)
-            .for_each(|(xi, &c)| *xi += s * xc[c as usize]);
+        update(x, |i, xi| xi + s * xc[level.aggregate[i] as usize]);
+        let r = &mut buffer[..n];
         for _ in 0..self.settings.sweeps {
-            jacobi_sweep(a, inv, b, x, &mut r);
+            jacobi_sweep(a, inv, b, x, r);
         }
     }
 }
@@ -206,49 +226,69 @@ impl AmgHierarchy {
 impl AmgHierarchy {
     /// Two steps of flexible CG on level `depth` (A x = b from x = 0), each
     /// preconditioned by one cycle of that level (Notay's K-cycle).
-    fn k_step(&self, depth: usize, b: &[f64], x: &mut [f64]) {
-        let a = &self.levels[depth].fine;
+    fn k_step(&self, fine: &CsrMatrix, depth: usize, b: &[f64], x: &mut [f64]) {
+        let a = self.matrix(fine, depth);
         let n = b.len();
         let mut c1 = vec![0.0; n];
-        self.cycle(depth, b, &mut c1);
+        self.cycle(fine, depth, b, &mut c1);
         let mut v1 = vec![0.0; n];
-        a.mul_into(&c1, &mut v1);
-        let rho1 = dot(&c1, &v1);
+        rowwise(a, &c1, &mut v1, |_, s| s);
+        let rho1 = level_dot(&c1, &v1);
         if rho1 <= 0.0 || !rho1.is_finite() {
             x.copy_from_slice(&c1);
             return;
         }
-        let alpha1 = dot(&c1, b);
-        let r: Vec<f64> = b
-            .par_iter()
-            .zip(&v1)
-            .map(|(bi, vi)| bi - alpha1 / rho1 * vi)
-            .collect();
+        let w = level_dot(&c1, b) / rho1;
+        let mut r = vec![0.0; n];
+        fill(&mut r, |i| b[i] - w * v1[i]);
         let t = self.settings.k_cycle_tolerance;
-        if dot(&r, &r) <= t * t * dot(b, b) {
-            x.par_iter_mut()
-                .zip(&c1)
-                .for_each(|(xi, ci)| *xi = alpha1 / rho1 * ci);
+        if level_dot(&r, &r) <= t * t * level_dot(b, b) {
+            fill(x, |i| w * c1[i]);
             return;
         }
         let mut c2 = vec![0.0; n];
-        self.cycle(depth, &r, &mut c2);
+        self.cycle(fine, depth, &r, &mut c2);
         let mut v2 = vec![0.0; n];
-        a.mul_into(&c2, &mut v2);
-        let (gamma, beta, alpha2) = (dot(&c2, &v1), dot(&c2, &v2), dot(&c2, &r));
+        rowwise(a, &c2, &mut v2, |_, s| s);
+        let (gamma, beta, alpha2) = (level_dot(&c2, &v1), level_dot(&c2, &v2), level_dot(&c2, &r));
         let rho2 = beta - gamma * gamma / rho1;
         if rho2 <= 0.0 || !rho2.is_finite() {
-            x.par_iter_mut()
-                .zip(&c1)
-                .for_each(|(xi, ci)| *xi = alpha1 / rho1 * ci);
+            fill(x, |i| w * c1[i]);
             return;
         }
-        let w1 = alpha1 / rho1 - gamma * alpha2 / (rho1 * rho2);
+        let w1 = w - gamma * alpha2 / (rho1 * rho2);
         let w2 = alpha2 / rho2;
+        fill(x, |i| w1 * c1[i] + w2 * c2[i]);
+    }
+}
+
+/// out_i = f(i), in parallel on long vectors.
+fn fill(out: &mut [f64], f: impl Fn(usize) -> f64 + Sync) {
+    if out.len() < SERIAL_BELOW {
+        out.iter_mut().enumerate().for_each(|(i, o)| *o = f(i));
+    } else {
+        out.par_iter_mut().enumerate().for_each(|(i, o)| *o = f(i));
+    }
+}
+
+/// x_i = f(i, x_i), in parallel on long vectors.
+fn update(x: &mut [f64], f: impl Fn(usize, f64) -> f64 + Sync) {
+    if x.len() < SERIAL_BELOW {
+        x.iter_mut().enumerate().for_each(|(i, v)| *v = f(i, *v));
+    } else {
         x.par_iter_mut()
-            .zip(&c1)
-            .zip(&c2)
-            .for_each(|((xi, p), q)| *xi = w1 * p + w2 * q);
+            .enumerate()
+            .for_each(|(i, v)| *v = f(i, *v));
+    }
+}
+
+/// Σ a_i b_i: serial on short vectors, else the chunked sum of cg.rs (both fixed
+/// orders).
+fn level_dot(a: &[f64], b: &[f64]) -> f64 {
+    if a.len() < SERIAL_BELOW {
+        a.iter().zip(b).map(|(x, y)| x * y).sum()
+    } else {
+        dot(a, b)
     }
 }
 
@@ -366,34 +406,43 @@ fn galerkin(a: &CsrMatrix, aggregate: &[u32]) -> Coarse {
         ..
     } = aggregate_members(aggregate);
     let nc = member_start.len() - 1;
-    let rows: Vec<Vec<(u32, f64)>> = (0..nc)
+    // Rows in chunks, each chunk into its own column and value arrays; a row's
+    // entries stay in order of first appearance (no level below the finest needs
+    // sorted columns), which is fixed whatever the number of threads.
+    let chunks: Vec<(Vec<usize>, Vec<u32>, Vec<f64>)> = (0..nc)
         .into_par_iter()
+        .chunks(256)
         .map_init(
-            || vec![usize::MAX; nc],
-            |slot, c| {
-                let mut row: Vec<(u32, f64)> = Vec::new();
-                for &i in &members[member_start[c]..member_start[c + 1]] {
-                    let i = i as usize;
-                    for k in a.row_start[i]..a.row_start[i + 1] {
-                        let cj = aggregate[a.col[k] as usize] as usize;
-                        if slot[cj] == usize::MAX {
-                            slot[cj] = row.len();
-                            row.push((cj as u32, a.val[k]));
-                        } else {
-                            row[slot[cj]].1 += a.val[k];
+            || vec![u32::MAX; nc],
+            |slot, rows| {
+                let mut len = Vec::with_capacity(rows.len());
+                let (mut col, mut val) = (Vec::new(), Vec::new());
+                for c in rows {
+                    let first = col.len();
+                    for &i in &members[member_start[c]..member_start[c + 1]] {
+                        let i = i as usize;
+                        for k in a.row_start[i]..a.row_start[i + 1] {
+                            let cj = aggregate[a.col[k] as usize] as usize;
+                            if slot[cj] == u32::MAX {
+                                slot[cj] = (col.len() - first) as u32;
+                                col.push(cj as u32);
+                                val.push(a.val[k]);
+                            } else {
+                                val[first + slot[cj] as usize] += a.val[k];
+                            }
                         }
                     }
+                    for &cj in &col[first..] {
+                        slot[cj as usize] = u32::MAX;
+                    }
+                    len.push(col.len() - first);
                 }
-                for &(cj, _) in &row {
-                    slot[cj as usize] = usize::MAX;
-                }
-                row.sort_unstable_by_key(|e| e.0);
-                row
+                (len, col, val)
             },
         )
         .collect();
     Coarse {
-        matrix: CsrMatrix::from_rows(rows),
+        matrix: CsrMatrix::from_chunks(chunks),
         member_start,
         members,
     }
@@ -555,8 +604,8 @@ mod tests {
         let u: Vec<f64> = (0..n).map(|i| ((i * 7919) % 13) as f64 - 6.0).collect();
         let v: Vec<f64> = (0..n).map(|i| ((i * 104_729) % 11) as f64 - 5.0).collect();
         let (mut mu, mut mv) = (vec![0.0; n], vec![0.0; n]);
-        h.apply(&u, &mut mu);
-        h.apply(&v, &mut mv);
+        h.apply(&a, &u, &mut mu);
+        h.apply(&a, &v, &mut mv);
         let (x, y) = (dot(&u, &mv), dot(&mu, &v));
         assert!((x - y).abs() < 1e-10 * x.abs().max(1.0), "{x} vs {y}");
         assert!(dot(&u, &mu) > 0.0);

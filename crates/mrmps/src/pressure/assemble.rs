@@ -105,21 +105,7 @@ pub fn assemble_ppe(
             (len, col, val)
         })
         .collect();
-    let nnz = chunks.iter().map(|c| c.1.len()).sum();
-    let mut matrix = CsrMatrix {
-        row_start: Vec::with_capacity(particle_of.len() + 1),
-        col: Vec::with_capacity(nnz),
-        val: Vec::with_capacity(nnz),
-    };
-    matrix.row_start.push(0);
-    for (len, col, val) in chunks {
-        for l in len {
-            let last = *matrix.row_start.last().unwrap_or(&0);
-            matrix.row_start.push(last + l);
-        }
-        matrix.col.extend_from_slice(&col);
-        matrix.val.extend_from_slice(&val);
-    }
+    let matrix = CsrMatrix::from_chunks(chunks);
     let rhs = particle_of.iter().map(|&i| -source[i as usize]).collect();
     PpeSystem {
         matrix,

@@ -11,7 +11,7 @@ use crate::params::Preconditioner;
 use rayon::prelude::*;
 
 /// A preconditioner built for one matrix: z = M⁻¹ r.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub enum Preconditioning {
     /// 1 / a_ii.
     Jacobi(Vec<f64>),
@@ -41,8 +41,8 @@ impl Preconditioning {
         matches!(self, Self::Amg(h) if h.is_nonlinear())
     }
 
-    /// z = M⁻¹ r.
-    pub fn apply(&self, r: &[f64], z: &mut [f64]) {
+    /// z = M⁻¹ r for the matrix `a` it was built for.
+    pub fn apply(&self, a: &CsrMatrix, r: &[f64], z: &mut [f64]) {
         match self {
             Self::Jacobi(inv) => z
                 .par_iter_mut()
@@ -50,7 +50,7 @@ impl Preconditioning {
                 .zip(inv)
                 .for_each(|((zi, ri), di)| *zi = ri * di),
             Self::Ic0(f) => f.apply(r, z),
-            Self::Amg(h) => h.apply(r, z),
+            Self::Amg(h) => h.apply(a, r, z),
         }
     }
 }
@@ -111,7 +111,7 @@ pub fn solve_pcg_with(
         };
     }
     let mut z = vec![0.0; n];
-    m.apply(&r, &mut z);
+    m.apply(a, &r, &mut z);
     let mut p = z.clone();
     let mut ap = vec![0.0; n];
     let mut rz = dot(&r, &z);
@@ -144,7 +144,7 @@ pub fn solve_pcg_with(
                 converged: true,
             };
         }
-        m.apply(&r, &mut z);
+        m.apply(a, &r, &mut z);
         let rz_new = dot(&r, &z);
         let beta = if flexible {
             let b = (rz_new - dot(&r_old, &z)) / rz;

@@ -43,6 +43,28 @@ impl CsrMatrix {
         }
     }
 
+    /// Builds from consecutive blocks of rows, each given as (row lengths, columns,
+    /// values).
+    pub fn from_chunks(chunks: Vec<(Vec<usize>, Vec<u32>, Vec<f64>)>) -> Self {
+        let rows: usize = chunks.iter().map(|c| c.0.len()).sum();
+        let nnz: usize = chunks.iter().map(|c| c.1.len()).sum();
+        let mut m = Self {
+            row_start: Vec::with_capacity(rows + 1),
+            col: Vec::with_capacity(nnz),
+            val: Vec::with_capacity(nnz),
+        };
+        m.row_start.push(0);
+        for (len, col, val) in chunks {
+            for l in len {
+                let last = *m.row_start.last().unwrap_or(&0);
+                m.row_start.push(last + l);
+            }
+            m.col.extend_from_slice(&col);
+            m.val.extend_from_slice(&val);
+        }
+        m
+    }
+
     /// y = A x, rows in parallel (each row summed in a fixed order).
     pub fn mul_into(&self, x: &[f64], y: &mut [f64]) {
         y.par_iter_mut().enumerate().for_each(|(i, yi)| {
