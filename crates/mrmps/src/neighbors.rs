@@ -1,7 +1,8 @@
 //! Neighbour search: a uniform cell list and a compressed (CSR) neighbour list.
 //!
 //! Cells are at least as large as the search radius, so the 3×3 block of cells
-//! around a particle holds all its neighbours. Lists are sorted by index, so the
+//! around a particle holds all its neighbours. Each list is in a fixed order (cell
+//! by cell, rows of cells bottom to top, ascending index inside a cell), so the
 //! result does not depend on the number of threads.
 
 use rayon::prelude::*;
@@ -11,7 +12,8 @@ use rayon::prelude::*;
 pub struct NeighborList {
     /// `start[i]..start[i + 1]` indexes `index` for particle i.
     pub start: Vec<usize>,
-    /// Neighbour indices, ascending for each particle.
+    /// Neighbour indices of each particle, in cell order (not sorted by index:
+    /// sorting took 6 % of the step and nothing needs it).
     pub index: Vec<u32>,
     /// The radius the list was built with [m].
     pub radius: f64,
@@ -36,17 +38,8 @@ impl NeighborList {
             let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
             dx * dx + dy * dy < r2
         };
-        let counts: Vec<usize> = (0..n)
-            .into_par_iter()
-            .map(|i| self.of(i).iter().filter(|&&j| close(i, j)).count())
-            .collect();
-        fill_compressed(&counts, radius, |i, out| {
-            for (o, j) in out
-                .iter_mut()
-                .zip(self.of(i).iter().copied().filter(|&j| close(i, j)))
-            {
-                *o = j;
-            }
+        collect_lists(n, radius, |i, out| {
+            out.extend(self.of(i).iter().copied().filter(|&j| close(i, j)));
         })
     }
 
@@ -105,9 +98,7 @@ pub fn build(pos: &[[f64; 2]], radius: f64) -> NeighborList {
         fill[c] += 1;
     }
     let r2 = radius * radius;
-    // Two passes straight into the compressed form: count, then fill and sort each
-    // particle's slice in place (no list per particle).
-    let visit = |i: usize, f: &mut dyn FnMut(u32)| {
+    collect_lists(n, radius, |i, out| {
         let p = pos[i];
         let (cx, cy) = cell_of(&p);
         for y in cy.saturating_sub(1)..=(cy + 1).min(dims[1] - 1) {
@@ -118,54 +109,46 @@ pub fn build(pos: &[[f64; 2]], radius: f64) -> NeighborList {
                 let q = pos[j as usize];
                 let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
                 if dx * dx + dy * dy < r2 && j as usize != i {
-                    f(j);
+                    out.push(j);
                 }
             }
         }
-    };
-    let counts: Vec<usize> = (0..n)
-        .into_par_iter()
-        .map(|i| {
-            let mut c = 0;
-            visit(i, &mut |_| c += 1);
-            c
-        })
-        .collect();
-    fill_compressed(&counts, radius, |i, out| {
-        let mut k = 0;
-        visit(i, &mut |j| {
-            out[k] = j;
-            k += 1;
-        });
-        out.sort_unstable();
     })
 }
 
-/// The compressed list with `counts[i]` neighbours for particle i, each slice
-/// written by `fill(i, slice)` in parallel.
-fn fill_compressed(
-    counts: &[usize],
+/// Particles per parallel task of the list builders.
+const PARTICLES_PER_CHUNK: usize = 512;
+
+/// The compressed list of `n` particles whose neighbours `fill(i, out)` appends,
+/// in one pass: each block of particles fills its own buffer, then the buffers
+/// are joined in order.
+fn collect_lists(
+    n: usize,
     radius: f64,
-    fill: impl Fn(usize, &mut [u32]) + Sync,
+    fill: impl Fn(usize, &mut Vec<u32>) + Sync,
 ) -> NeighborList {
-    let n = counts.len();
+    let blocks: Vec<(Vec<usize>, Vec<u32>)> = (0..n.div_ceil(PARTICLES_PER_CHUNK))
+        .into_par_iter()
+        .map(|b| {
+            let range = b * PARTICLES_PER_CHUNK..((b + 1) * PARTICLES_PER_CHUNK).min(n);
+            let mut ends = Vec::with_capacity(range.len());
+            let mut out = Vec::with_capacity(range.len() * 64);
+            for i in range {
+                fill(i, &mut out);
+                ends.push(out.len());
+            }
+            (ends, out)
+        })
+        .collect();
+    let total = blocks.iter().map(|b| b.1.len()).sum();
     let mut start = Vec::with_capacity(n + 1);
     start.push(0);
-    for c in counts {
-        start.push(start.last().copied().unwrap_or(0) + c);
+    let mut index = Vec::with_capacity(total);
+    for (ends, out) in blocks {
+        let base = index.len();
+        start.extend(ends.iter().map(|e| base + e));
+        index.extend_from_slice(&out);
     }
-    let mut index = vec![0u32; start[n]];
-    let mut slices: Vec<&mut [u32]> = Vec::with_capacity(n);
-    let mut rest = index.as_mut_slice();
-    for c in counts {
-        let (head, tail) = rest.split_at_mut(*c);
-        slices.push(head);
-        rest = tail;
-    }
-    slices
-        .into_par_iter()
-        .enumerate()
-        .for_each(|(i, out)| fill(i, out));
     NeighborList {
         start,
         index,
@@ -203,7 +186,9 @@ mod tests {
             let list = build(&pos, radius);
             let reference = brute(&pos, radius);
             for (i, expected) in reference.iter().enumerate() {
-                assert_eq!(list.of(i), expected.as_slice(), "particle {i}");
+                let mut found = list.of(i).to_vec();
+                found.sort_unstable();
+                assert_eq!(found, *expected, "particle {i}");
             }
         }
     }
@@ -218,7 +203,20 @@ mod tests {
         let short = long.within(&pos, 0.05);
         let direct = build(&pos, 0.05);
         assert_eq!(short.start, direct.start);
-        assert_eq!(short.index, direct.index);
+        for i in 0..pos.len() {
+            let (mut a, mut b) = (short.of(i).to_vec(), direct.of(i).to_vec());
+            // The sub-list keeps the long list's order.
+            let kept: Vec<u32> = long
+                .of(i)
+                .iter()
+                .copied()
+                .filter(|j| a.contains(j))
+                .collect();
+            assert_eq!(kept, a);
+            a.sort_unstable();
+            b.sort_unstable();
+            assert_eq!(a, b, "particle {i}");
+        }
     }
 
     #[test]

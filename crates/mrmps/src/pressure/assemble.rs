@@ -58,54 +58,75 @@ pub fn assemble_ppe(
             particle_of.push(i as u32);
         }
     }
-    // Rows straight into CSR, in parallel chunks of rows. Neighbour lists are sorted
-    // and unknowns are numbered in particle order, so the columns of a row come out
-    // sorted; the diagonal is inserted at its place.
-    let chunks: Vec<(Vec<usize>, Vec<u32>, Vec<f64>)> = particle_of
-        .par_chunks(ROWS_PER_CHUNK)
-        .map(|rows| {
-            let mut len = Vec::with_capacity(rows.len());
-            let mut col = Vec::with_capacity(rows.len() * 48);
-            let mut val = Vec::with_capacity(rows.len() * 48);
-            for &pi in rows {
-                let i = pi as usize;
-                let me = unknown_of[i];
-                let first = col.len();
-                let mut diag = c.compressibility_diagonal;
-                let mut diag_at = usize::MAX;
-                for &j in list.of(i) {
-                    let j = j as usize;
-                    if kind[j] == Kind::Dummy {
-                        continue;
-                    }
-                    let a = c.laplacian.pair_coefficient(offset(pos, i, j).1);
-                    if a == 0.0 {
-                        continue;
-                    }
-                    diag += a;
-                    let u = unknown_of[j];
-                    if u != u32::MAX {
-                        if diag_at == usize::MAX && u > me {
-                            diag_at = col.len();
-                            col.push(me);
-                            val.push(0.0);
-                        }
-                        col.push(u);
-                        val.push(-a);
-                    }
-                }
-                if diag_at == usize::MAX {
-                    diag_at = col.len();
-                    col.push(me);
-                    val.push(0.0);
-                }
-                val[diag_at] = diag;
-                len.push(col.len() - first);
-            }
-            (len, col, val)
+    // Rows straight into CSR in two passes (count, then fill each block of rows
+    // in parallel into its own part of the arrays), so the matrix is never held
+    // twice. Each row holds its diagonal first, then its neighbours in list order.
+    let r2 = c.laplacian.re_lap * c.laplacian.re_lap;
+    let couples = |i: usize, j: usize| {
+        let d = [pos[j][0] - pos[i][0], pos[j][1] - pos[i][1]];
+        kind[j] != Kind::Dummy && d[0] * d[0] + d[1] * d[1] < r2
+    };
+    let lengths: Vec<usize> = particle_of
+        .par_iter()
+        .map(|&pi| {
+            let i = pi as usize;
+            1 + list
+                .of(i)
+                .iter()
+                .filter(|&&j| unknown_of[j as usize] != u32::MAX && couples(i, j as usize))
+                .count()
         })
         .collect();
-    let matrix = CsrMatrix::from_chunks(chunks);
+    let mut row_start = Vec::with_capacity(lengths.len() + 1);
+    row_start.push(0);
+    for l in &lengths {
+        row_start.push(row_start.last().copied().unwrap_or(0) + l);
+    }
+    let nnz = row_start.last().copied().unwrap_or(0);
+    let (mut col, mut val) = (vec![0u32; nnz], vec![0.0; nnz]);
+    let mut blocks = Vec::new();
+    let (mut col_rest, mut val_rest) = (col.as_mut_slice(), val.as_mut_slice());
+    for (b, rows) in particle_of.chunks(ROWS_PER_CHUNK).enumerate() {
+        let first = b * ROWS_PER_CHUNK;
+        let len = row_start[first + rows.len()] - row_start[first];
+        let (c_head, c_tail) = col_rest.split_at_mut(len);
+        let (v_head, v_tail) = val_rest.split_at_mut(len);
+        blocks.push((rows, c_head, v_head));
+        col_rest = c_tail;
+        val_rest = v_tail;
+    }
+    blocks.into_par_iter().for_each(|(rows, col, val)| {
+        let mut k = 0;
+        for &pi in rows {
+            let i = pi as usize;
+            // The diagonal first, then the neighbours in list order.
+            let diag_at = k;
+            col[k] = unknown_of[i];
+            k += 1;
+            let mut diag = c.compressibility_diagonal;
+            for &j in list.of(i) {
+                let j = j as usize;
+                if !couples(i, j) {
+                    continue;
+                }
+                let a = c.laplacian.pair_coefficient(offset(pos, i, j).1);
+                diag += a;
+                let u = unknown_of[j];
+                if u != u32::MAX {
+                    col[k] = u;
+                    val[k] = -a;
+                    k += 1;
+                }
+            }
+            val[diag_at] = diag;
+        }
+        debug_assert_eq!(k, col.len());
+    });
+    let matrix = CsrMatrix {
+        row_start,
+        col,
+        val,
+    };
     let rhs = particle_of.iter().map(|&i| -source[i as usize]).collect();
     PpeSystem {
         matrix,
@@ -203,11 +224,16 @@ mod tests {
             .collect();
         let sys = assemble_ppe(&p.pos, &p.kind, &surface, &list, &source, &coefficients(&r));
         assert!(sys.matrix.n() > 30);
-        // Every row holds its diagonal, columns strictly ascending.
+        // Every row holds its diagonal first and no column twice.
         for i in 0..sys.matrix.n() {
-            let cols = &sys.matrix.col[sys.matrix.row_start[i]..sys.matrix.row_start[i + 1]];
+            let mut cols =
+                sys.matrix.col[sys.matrix.row_start[i]..sys.matrix.row_start[i + 1]].to_vec();
+            assert_eq!(
+                cols[0], i as u32,
+                "row {i} does not start with its diagonal"
+            );
+            cols.sort_unstable();
             assert!(cols.windows(2).all(|w| w[0] < w[1]), "row {i}: {cols:?}");
-            assert!(cols.contains(&(i as u32)), "row {i} lacks its diagonal");
         }
         assert!(
             sys.matrix.asymmetry() < 1e-14,

@@ -17,18 +17,25 @@ pub struct Ic0 {
 }
 
 impl Ic0 {
-    /// Factorises the symmetric positive definite `a` (rows with sorted columns).
+    /// Factorises the symmetric positive definite `a` (columns in any order).
     pub fn factor(a: &CsrMatrix) -> Self {
         let n = a.n();
         let mut row_start = Vec::with_capacity(n + 1);
         row_start.push(0);
         let (mut col, mut val) = (Vec::new(), Vec::new());
+        // The lower triangle, each row sorted by column (the diagonal last).
+        let mut row: Vec<(u32, f64)> = Vec::new();
         for i in 0..n {
-            for k in a.row_start[i]..a.row_start[i + 1] {
-                if (a.col[k] as usize) <= i {
-                    col.push(a.col[k]);
-                    val.push(a.val[k]);
-                }
+            row.clear();
+            row.extend(
+                (a.row_start[i]..a.row_start[i + 1])
+                    .filter(|&k| (a.col[k] as usize) <= i)
+                    .map(|k| (a.col[k], a.val[k])),
+            );
+            row.sort_unstable_by_key(|e| e.0);
+            for &(c, v) in &row {
+                col.push(c);
+                val.push(v);
             }
             row_start.push(col.len());
         }
