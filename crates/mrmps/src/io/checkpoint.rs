@@ -17,13 +17,14 @@
 //! | offset | size | content |
 //! | --- | --- | --- |
 //! | 0 | 8 | magic `MRMPSCKP` |
-//! | 8 | 4 | format version, u32 (1) |
+//! | 8 | 4 | format version, u32 (2; version 1 files are still read) |
 //! | 12 | 8 | payload length in bytes, u64 |
 //! | 20 | 4 | CRC-32 (IEEE) of the payload, u32 |
 //! | 24 | … | payload |
 //!
 //! The payload, in order: the writing library's version (string), `time` f64,
 //! `step_count` u64, `dt` f64, `dt_max` f64, the four phase timers f64, the
+//! removed fluid count u64 (version 2 on; 0 for a version 1 file), the
 //! particle count n u64, then the arrays `pos` (2n f64, x y interleaved), `vel`
 //! (2n f64), `pressure` (n f64), `kind` (n u8), `spacing` (n f64), `wall_ref`
 //! (n u32), `number_density` (n f64), `free_surface` (n u8, 0/1), the case TOML
@@ -53,7 +54,7 @@ use std::path::Path;
 /// The first eight bytes of every checkpoint file.
 pub const MAGIC: &[u8; 8] = b"MRMPSCKP";
 /// The format version this build writes and reads.
-pub const VERSION: u32 = 1;
+pub const VERSION: u32 = 2;
 const HEADER_LEN: usize = 24;
 
 /// The front end's time-loop state, stored so that a resumed run writes its
@@ -93,6 +94,8 @@ pub struct SimState {
     pub dt_max: f64,
     /// Phase timers.
     pub timers: PhaseTimes,
+    /// Fluid particles removed so far (`Simulation::removed`).
+    pub removed: usize,
 }
 
 impl SimState {
@@ -113,6 +116,7 @@ impl SimState {
             dt,
             dt_max,
             timers,
+            removed,
         } = self;
         let number_density = std::mem::take(&mut particles.number_density);
         let mut sim = Simulation::new(particles, physics, solver, time_params, domain)?;
@@ -122,6 +126,7 @@ impl SimState {
         sim.dt = dt;
         sim.dt_max = dt_max;
         sim.timers = timers;
+        sim.removed = removed;
         Ok(sim)
     }
 }
@@ -153,6 +158,7 @@ pub fn encode(sim: &Simulation, case_toml: &str, run_loop: &RunLoopState) -> Vec
     for v in [t.neighbor_search, t.ppe_assembly, t.ppe_solve, t.other] {
         put_f64(&mut w, v);
     }
+    put_u64(&mut w, sim.removed as u64);
     put_u64(&mut w, n as u64);
     for v in p.pos.iter().chain(&p.vel) {
         put_f64(&mut w, v[0]);
@@ -202,9 +208,9 @@ pub fn decode(bytes: &[u8]) -> Result<Checkpoint, String> {
     }
     let mut h = Reader(&bytes[MAGIC.len()..HEADER_LEN]);
     let version = h.u32()?;
-    if version != VERSION {
+    if !(1..=VERSION).contains(&version) {
         return Err(format!(
-            "checkpoint format version {version}; this build reads version {VERSION}"
+            "checkpoint format version {version}; this build reads versions 1 to {VERSION}"
         ));
     }
     let len = h.u64()?;
@@ -227,10 +233,10 @@ pub fn decode(bytes: &[u8]) -> Result<Checkpoint, String> {
     if crc32fast::hash(body) != crc {
         return Err("corrupt: the payload checksum (CRC-32) does not match".into());
     }
-    decode_payload(&mut Reader(body))
+    decode_payload(&mut Reader(body), version)
 }
 
-fn decode_payload(r: &mut Reader) -> Result<Checkpoint, String> {
+fn decode_payload(r: &mut Reader, version: u32) -> Result<Checkpoint, String> {
     let written_by = r.string()?;
     let time = r.f64()?;
     let step_count = r.u64()?;
@@ -241,6 +247,11 @@ fn decode_payload(r: &mut Reader) -> Result<Checkpoint, String> {
         ppe_assembly: r.f64()?,
         ppe_solve: r.f64()?,
         other: r.f64()?,
+    };
+    let removed = if version >= 2 {
+        usize::try_from(r.u64()?).map_err(|_| "removed count too large".to_string())?
+    } else {
+        0
     };
     let n = usize::try_from(r.u64()?).map_err(|_| "particle count too large".to_string())?;
     // Each particle takes 62 bytes: refuse a count the payload cannot hold
@@ -313,6 +324,7 @@ fn decode_payload(r: &mut Reader) -> Result<Checkpoint, String> {
             dt,
             dt_max,
             timers,
+            removed,
         },
         case_toml,
         run_loop,
@@ -458,6 +470,7 @@ mod tests {
         assert_eq!(a.dt.to_bits(), b.dt.to_bits(), "dt");
         assert_eq!(a.dt_max.to_bits(), b.dt_max.to_bits(), "dt_max");
         assert_eq!(a.step_count, b.step_count);
+        assert_eq!(a.removed, b.removed, "removed");
     }
 
     #[test]
@@ -471,6 +484,9 @@ mod tests {
         for _ in 0..n {
             first.step().expect("step");
         }
+        // The removed-spray count travels with the state.
+        first.removed = 3;
+        straight.removed = 3;
         let run_loop = RunLoopState {
             next_row: 0.05,
             next_frame: 0.1,
@@ -525,6 +541,26 @@ mod tests {
         let mut other = bytes.clone();
         other[8] = 7;
         assert!(decode(&other).expect_err("version").contains("version 7"));
+        // A version 1 file (no removed count) is still read, with 0 removed.
+        let mut v1 = Vec::new();
+        let payload = &bytes[HEADER_LEN..];
+        let mut r = Reader(payload);
+        let head = {
+            r.string().expect("version string");
+            for _ in 0..8 {
+                r.f64().expect("clock");
+            }
+            payload.len() - r.0.len()
+        };
+        let body: Vec<u8> = [&payload[..head], &payload[head + 8..]].concat();
+        v1.extend_from_slice(MAGIC);
+        v1.extend_from_slice(&1u32.to_le_bytes());
+        v1.extend_from_slice(&(body.len() as u64).to_le_bytes());
+        v1.extend_from_slice(&crc32fast::hash(&body).to_le_bytes());
+        v1.extend_from_slice(&body);
+        let old = decode(&v1).expect("version 1");
+        assert_eq!(old.state.removed, 0);
+        assert_eq!(old.state.particles.len(), sim.particles.len());
         assert!(decode(b"<?xml version")
             .expect_err("foreign")
             .contains("magic"));
@@ -544,6 +580,7 @@ mod tests {
         for _ in 0..8 {
             put_f64(&mut w, 0.0);
         }
+        put_u64(&mut w, 0); // removed
         put_u64(&mut w, u64::MAX);
         let mut bytes = MAGIC.to_vec();
         bytes.extend_from_slice(&VERSION.to_le_bytes());
