@@ -650,6 +650,15 @@ fn validate_issues(c: &Case) -> Issues {
     let t = &c.time;
     positive(&mut is, &["time", "end"], t.end, " of seconds");
     positive(&mut is, &["time", "courant"], t.courant, "");
+    if !(t.courant_isolated > 0.0 && t.courant_isolated <= 0.5) {
+        is.push((
+            key(&["time", "courant_isolated"]),
+            format!(
+                "{}: must be in (0, 0.5]: an isolated particle may not move more than the neighbour list's skin (L/2) in one step",
+                t.courant_isolated
+            ),
+        ));
+    }
     if let Some(dt) = t.dt_max {
         positive(&mut is, &["time", "dt_max"], dt, " of seconds");
         if finite_positive(dt) && t.dt_min >= dt {

@@ -270,8 +270,14 @@ impl Default for SolverParams {
 pub struct TimeParams {
     /// End of the simulation [s].
     pub end: f64,
-    /// Courant number C = u_max Δt / L_min.
+    /// Courant number C = u_max Δt / L_min, u_max over the particles that have a
+    /// neighbour within r_e.
     pub courant: f64,
+    /// Courant number of isolated particles (spray with no neighbour within r_e
+    /// plus the list's skin of L/2): they fly ballistically, and need only not
+    /// cross the skin in one step, so it may not exceed 0.5. Set it equal to
+    /// `courant` for the classic rule over all particles.
+    pub courant_isolated: f64,
     /// Largest time step [s]; when absent, C·L_min/√(2 g H) with H the highest fluid particle.
     pub dt_max: Option<f64>,
     /// A step shorter than this stops the run as unstable [s].
@@ -287,6 +293,7 @@ impl Default for TimeParams {
         Self {
             end: 1.0,
             courant: 0.2,
+            courant_isolated: 0.5,
             dt_max: None,
             dt_min: 1e-7,
             output_interval: 0.01,

@@ -10,7 +10,7 @@
 //! step: with C ≤ 0.2 no pair closes in by more than 0.4 L in one step.
 
 use crate::error::SimError;
-use crate::neighbors;
+use crate::neighbors::{self, NeighborList};
 use crate::operators::correction::{self, inverse_moment_matrices};
 use crate::operators::laplacian::LaplacianModel;
 use crate::operators::{divergence, laplacian_vector, number_density, pressure_gradient};
@@ -396,9 +396,13 @@ impl Simulation {
         p.free_surface = free_surface;
         self.time += dt;
         self.step_count += 1;
+        // Speeds for the next step: spray that had no neighbour within the short
+        // radius at the start of this step is limited by `courant_isolated` only
+        // (measured before `check_state` may remove particles and shift indices).
+        let (bulk_speed, isolated_speed) = self.max_speeds(&short);
         self.check_state()?;
-        let max_speed = self.particles.max_speed();
-        self.dt = self.next_dt(max_speed)?;
+        let max_speed = bulk_speed.max(isolated_speed);
+        self.dt = self.next_dt(bulk_speed, isolated_speed)?;
         self.timers.other += t3.elapsed().as_secs_f64();
         Ok(StepReport {
             dt,
@@ -408,12 +412,37 @@ impl Simulation {
         })
     }
 
-    /// The adaptive step: C·L/u_max, at most `dt_max`, never below `dt_min`.
-    fn next_dt(&self, max_speed: f64) -> Result<f64, SimError> {
+    /// Largest fluid speed among the particles with a neighbour in `short` and
+    /// among those without (isolated spray).
+    fn max_speeds(&self, short: &NeighborList) -> (f64, f64) {
+        let p = &self.particles;
+        let (mut bulk, mut isolated) = (0.0f64, 0.0f64);
+        for i in 0..p.len() {
+            if p.kind[i] != Kind::Fluid {
+                continue;
+            }
+            let u = (p.vel[i][0] * p.vel[i][0] + p.vel[i][1] * p.vel[i][1]).sqrt();
+            if !short.of(i).is_empty() {
+                bulk = bulk.max(u);
+            } else {
+                isolated = isolated.max(u);
+            }
+        }
+        (bulk, isolated)
+    }
+
+    /// The adaptive step: C·L/u_max over the particles with neighbours, and
+    /// C_isolated·L/u_max over isolated ones, at most `dt_max`, never below `dt_min`.
+    fn next_dt(&self, bulk_speed: f64, isolated_speed: f64) -> Result<f64, SimError> {
         let l = self.min_spacing();
+        let max_speed = bulk_speed.max(isolated_speed);
         let mut dt = self.dt_max;
-        if max_speed > 0.0 {
-            dt = dt.min(self.time_params.courant * l / max_speed);
+        if bulk_speed > 0.0 {
+            dt = dt.min(self.time_params.courant * l / bulk_speed);
+        }
+        if isolated_speed > 0.0 {
+            let c = self.time_params.courant_isolated.min(0.5);
+            dt = dt.min(c * l / isolated_speed);
         }
         if self.physics.viscosity > 0.0 {
             dt = dt.min(0.125 * l * l / self.physics.viscosity);
@@ -556,5 +585,64 @@ mod tests {
         }
         remove.step().unwrap();
         assert_eq!(remove.removed, 1);
+    }
+
+    #[test]
+    fn isolated_spray_is_limited_by_its_own_courant_number() {
+        // A still tank and one drop far above it, rising at 10 m/s.
+        let l = 0.05;
+        let build = |courant_isolated: f64| {
+            let mut p = Particles::default();
+            fill_block(
+                &mut p,
+                &FluidBlock {
+                    origin: [0.0, 0.0],
+                    size: [0.3, 0.3],
+                },
+                l,
+            );
+            let drop = p.len();
+            p.push([0.15, 0.8], Kind::Fluid, l);
+            p.vel[drop] = [0.0, 10.0];
+            add_tank_walls(
+                &mut p,
+                &Tank {
+                    width: 0.3,
+                    height: 1.5,
+                },
+                l,
+                4,
+            );
+            let time = TimeParams {
+                dt_max: Some(1e-2),
+                courant_isolated,
+                ..TimeParams::default()
+            };
+            let m = 5.0 * l;
+            let mut sim = Simulation::new(
+                p,
+                Physics::default(),
+                SolverParams::default(),
+                time,
+                [[-m, -m], [0.3 + m, 3.0]],
+            )
+            .unwrap();
+            sim.step().unwrap();
+            let u = sim.particles.vel[drop][1].abs();
+            (sim.dt, u)
+        };
+        let (dt, u) = build(0.5);
+        assert!(
+            (dt - 0.5 * l / u).abs() < 1e-12 * dt,
+            "{dt} vs {}",
+            0.5 * l / u
+        );
+        // With the classic rule (the same C for all) the drop sets C·L/u.
+        let (dt, u) = build(0.2);
+        assert!(
+            (dt - 0.2 * l / u).abs() < 1e-12 * dt,
+            "{dt} vs {}",
+            0.2 * l / u
+        );
     }
 }
