@@ -944,17 +944,22 @@ fn probe_issues(c: &Case, is: &mut Issues) {
 /// Whether a `wall_pressure` probe would average at least one wall particle of
 /// the tank `add_tank_walls` builds (same lattice, same test as the probe).
 fn wall_sensor_sees_a_wall(w: f64, h: f64, l: f64, x: f64, y: f64, size: f64) -> bool {
-    let nx = (w / l + 1e-9).round();
+    // The wall layers of geometry.rs: side columns at x = −L/2 and w + L/2 (rows
+    // j = −1 .. ny−1 at y = (j + ½)L), the floor row at y = −L/2 with n columns
+    // spread evenly over the width (and the corners at −L/2 and w + L/2).
+    let n = (w / l + 1e-9).round().max(1.0);
     let ny = (h / l + 1e-9).round();
-    let covers = |q: [f64; 2]| (q[0] - x).abs() < 1.5 * l && (q[1] - y).abs() <= 0.5 * size;
-    // Side columns: rows j = -1 .. ny-1; floor row: columns i = -1 .. nx.
-    let near_row = |c: f64, lo: f64, hi: f64| -> f64 { ((c / l) - 0.5).round().clamp(lo, hi) };
-    let j = near_row(y, -1.0, ny - 1.0);
-    let side = [-0.5 * l, (nx + 0.5) * l]
+    let covers = |q: [f64; 2]| (q[0] - x).abs() < l && (q[1] - y).abs() <= 0.5 * size;
+    let j = ((y / l) - 0.5).round().clamp(-1.0, ny - 1.0);
+    let side = [-0.5 * l, w + 0.5 * l]
         .iter()
         .any(|&cx| covers([cx, (j + 0.5) * l]));
-    let i = near_row(x, -1.0, nx);
-    side || covers([(i + 0.5) * l, -0.5 * l])
+    let dx = w / n;
+    let i = ((x / dx) - 0.5).round().clamp(0.0, n - 1.0);
+    let floor = [(i + 0.5) * dx, -0.5 * l, w + 0.5 * l]
+        .iter()
+        .any(|&cx| covers([cx, -0.5 * l]));
+    side || floor
 }
 
 /// Things that run but may not be what was meant.
@@ -962,25 +967,29 @@ fn warnings(c: &Case) -> Issues {
     let g = &c.geometry;
     let l = g.spacing;
     let mut ws = Issues::new();
-    for (field, len, line) in [
-        ("tank_width", g.tank_width, "the right wall layer"),
-        ("tank_height", g.tank_height, "the top of the side walls"),
-    ] {
-        let k = len / l;
-        if (k - k.round()).abs() > 1e-6 {
-            let n = (k + 1e-9).round();
-            let (placed, meant) = if field == "tank_width" {
-                ((n + 0.5) * l, len + 0.5 * l)
-            } else {
-                (n * l, len)
-            };
-            ws.push((
-                key(&["geometry", field]),
-                format!(
-                    "{len} m is {k:.4} spacings (L = {l} m), not a whole number: {line} lands at {placed:.6} m instead of {meant:.6} m; choose a spacing that divides the tank"
-                ),
-            ));
-        }
+    let k = g.tank_width / l;
+    if (k - k.round()).abs() > 1e-6 {
+        let n = (k + 1e-9).round().max(1.0);
+        ws.push((
+            key(&["geometry", "tank_width"]),
+            format!(
+                "{} m is {k:.4} spacings (L = {l} m), not a whole number: the walls stay on the tank lines and the {n} floor particles are spread {:.6} m apart instead of L; choose a spacing that divides the tank",
+                g.tank_width,
+                g.tank_width / n
+            ),
+        ));
+    }
+    let k = g.tank_height / l;
+    if (k - k.round()).abs() > 1e-6 {
+        ws.push((
+            key(&["geometry", "tank_height"]),
+            format!(
+                "{} m is {k:.4} spacings (L = {l} m), not a whole number: the top of the side walls lands at {:.6} m instead of {} m; choose a spacing that divides the tank",
+                g.tank_height,
+                (k + 1e-9).round() * l,
+                g.tank_height
+            ),
+        ));
     }
     for (k, b) in g.fluid.iter().enumerate() {
         let (nx, ny) = (cells(b.size[0], l), cells(b.size[1], l));
@@ -1100,6 +1109,17 @@ size = 0.1
 
     fn err(text: &str, overrides: &[&str]) -> String {
         parse(text, overrides).expect_err("must be refused").0
+    }
+
+    #[test]
+    fn wall_sensors_find_the_walls_on_the_tank_lines() {
+        // Width 10.4 spacings: the right wall still sits at w + L/2.
+        let (w, h, l) = (1.04, 0.5, 0.1);
+        assert!(wall_sensor_sees_a_wall(w, h, l, w, 0.2, 0.2));
+        assert!(wall_sensor_sees_a_wall(w, h, l, 0.0, 0.2, 0.2));
+        assert!(wall_sensor_sees_a_wall(w, h, l, 0.5, 0.0, 0.2));
+        assert!(!wall_sensor_sees_a_wall(w, h, l, 0.5, 0.2, 0.2));
+        assert!(!wall_sensor_sees_a_wall(w, h, l, w - 0.1, 0.2, 0.2));
     }
 
     #[test]

@@ -36,16 +36,35 @@ pub fn fill_block(p: &mut Particles, block: &FluidBlock, l: f64) {
 }
 
 /// Adds the tank walls: one layer of wall particles at half a spacing outside the
-/// fluid region (on the line where a fluid lattice would continue), then
-/// `dummy_layers` layers of dummy particles behind it. Every dummy points to the
-/// wall particle nearest to it (`wall_ref`), whose pressure it mirrors.
+/// fluid region, then `dummy_layers` layers of dummy particles behind it. Every
+/// dummy points to the wall particle nearest to it (`wall_ref`), whose pressure it
+/// mirrors.
+///
+/// The wall layers sit on the tank lines whatever the spacing: the left wall at
+/// x = −L/2, the right one at x = width + L/2, the floor at y = −L/2. When the
+/// width is not a whole number n of spacings, the floor rows (and the dummy rows
+/// below them) are spread evenly over it with a spacing width/n, within
+/// L/(2n) of L, so that no wall stands off its line (where a wall sensor would
+/// miss it) and no gap opens at a corner.
 pub fn add_tank_walls(p: &mut Particles, tank: &Tank, l: f64, dummy_layers: usize) {
-    let nx = (tank.width / l + 1e-9).round() as i64;
+    let cells = tank.width / l;
+    let nx = ((cells + 1e-9).round() as i64).max(1);
+    let whole = (cells - nx as f64).abs() < 1e-9;
+    let floor_dx = tank.width / nx as f64;
     let ny = (tank.height / l + 1e-9).round() as i64;
     let layers = dummy_layers as i64 + 1;
+    let x_of = |i: i64| {
+        if whole || i < 0 {
+            (i as f64 + 0.5) * l
+        } else if i < nx {
+            (i as f64 + 0.5) * floor_dx
+        } else {
+            tank.width + ((i - nx) as f64 + 0.5) * l
+        }
+    };
     // Lattice indices: fluid cells are i in 0..nx, j in 0..; walls are outside.
-    let first = p.len();
     let mut index_of = std::collections::HashMap::new();
+    let mut dummies = Vec::new();
     for j in -layers..ny {
         for i in -layers..nx + layers {
             let inside_x = (0..nx).contains(&i);
@@ -61,24 +80,20 @@ pub fn add_tank_walls(p: &mut Particles, tank: &Tank, l: f64, dummy_layers: usiz
                 0
             };
             let dy = if j < 0 { -j } else { 0 };
-            let depth = dx.max(dy);
-            let kind = if depth == 1 { Kind::Wall } else { Kind::Dummy };
-            let x = (i as f64 + 0.5) * l;
-            let y = (j as f64 + 0.5) * l;
+            let kind = if dx.max(dy) == 1 {
+                Kind::Wall
+            } else {
+                dummies.push((p.len(), i, j));
+                Kind::Dummy
+            };
             index_of.insert((i, j), p.len());
-            p.push([x, y], kind, l);
+            p.push([x_of(i), (j as f64 + 0.5) * l], kind, l);
         }
     }
-    // Each dummy mirrors the wall particle reached by stepping toward the fluid.
-    for k in first..p.len() {
-        if p.kind[k] != Kind::Dummy {
-            continue;
-        }
-        let i = (p.pos[k][0] / l - 0.5).round() as i64;
-        let j = (p.pos[k][1] / l - 0.5).round() as i64;
-        // Project onto the wall layer: clamp into the columns -1..=nx and rows >= -1.
-        let (wi, wj) = (i.clamp(-1, nx), j.max(-1));
-        if let Some(&w) = index_of.get(&(wi, wj)) {
+    // Each dummy mirrors the wall particle reached by stepping toward the fluid:
+    // its lattice indices clamped into the columns -1..=nx and the rows >= -1.
+    for (k, i, j) in dummies {
+        if let Some(&w) = index_of.get(&(i.clamp(-1, nx), j.max(-1))) {
             if p.kind[w] == Kind::Wall {
                 p.wall_ref[k] = w as u32;
             }
@@ -136,5 +151,41 @@ mod tests {
             .pos
             .iter()
             .all(|q| !(q[0] > 0.0 && q[0] < 1.0 && q[1] > 0.0)));
+    }
+
+    #[test]
+    fn walls_stay_on_the_tank_lines_when_the_width_is_not_whole() {
+        let mut p = Particles::default();
+        let (l, width) = (0.1, 1.04);
+        add_tank_walls(&mut p, &Tank { width, height: 0.5 }, l, 4);
+        let walls: Vec<[f64; 2]> = (0..p.len())
+            .filter(|&k| p.kind[k] == Kind::Wall)
+            .map(|k| p.pos[k])
+            .collect();
+        let right: Vec<&[f64; 2]> = walls.iter().filter(|q| q[0] > width).collect();
+        assert!(!right.is_empty());
+        for q in &right {
+            assert!((q[0] - (width + 0.5 * l)).abs() < 1e-12, "{q:?}");
+        }
+        // The floor row spans the width evenly: 10 particles 0.104 apart.
+        let mut floor: Vec<f64> = walls
+            .iter()
+            .filter(|q| (q[1] + 0.5 * l).abs() < 1e-12 && q[0] > 0.0 && q[0] < width)
+            .map(|q| q[0])
+            .collect();
+        floor.sort_by(f64::total_cmp);
+        assert_eq!(floor.len(), 10);
+        for w in floor.windows(2) {
+            assert!((w[1] - w[0] - 0.104).abs() < 1e-12);
+        }
+        for k in 0..p.len() {
+            if p.kind[k] == Kind::Dummy {
+                let w = p.wall_ref[k];
+                assert!(w != u32::MAX, "dummy at {:?} has no wall", p.pos[k]);
+                let d =
+                    (p.pos[k][0] - p.pos[w as usize][0]).hypot(p.pos[k][1] - p.pos[w as usize][1]);
+                assert!(d <= 4.0 * l * 2f64.sqrt() * 1.05 + 1e-9);
+            }
+        }
     }
 }

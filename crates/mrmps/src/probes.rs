@@ -20,9 +20,8 @@ pub enum Probe {
         radius: f64,
     },
     /// Mean pressure [Pa] of the wall particles a pressure sensor covers: those
-    /// closer than 1.5 spacings to the wall line x = `x` (the wall layer sits half
-    /// a spacing behind it, or up to one spacing where the tank width is not a
-    /// whole number of spacings) whose centre lies within
+    /// closer than one spacing to the wall line x = `x` (the wall layer sits half a
+    /// spacing behind it, whatever the spacing: geometry.rs) whose centre lies within
     /// `size`/2 of `y` (a transducer of diameter `size` flush with the wall).
     WallPressure {
         /// Column name in timeseries.csv.
@@ -100,7 +99,7 @@ impl Probe {
                 for i in 0..p.len() {
                     let q = p.pos[i];
                     if p.kind[i] == Kind::Wall
-                        && (q[0] - x).abs() < 1.5 * p.spacing[i]
+                        && (q[0] - x).abs() < p.spacing[i]
                         && (q[1] - y).abs() <= 0.5 * size
                     {
                         s += p.pressure[i];
