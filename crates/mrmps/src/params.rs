@@ -112,6 +112,20 @@ pub enum LeavePolicy {
     Remove,
 }
 
+/// The Δt of the density-error term γρ/Δt²·(n − n⁰)/n⁰ of eq. 11.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum DensityTermStep {
+    /// The step ceiling `dt_max`: a density error is corrected over a fixed time,
+    /// as with the fixed step eq. 11 was written for. With the current step, the
+    /// pressure that answers a given compression grows like 1/Δt² when the step
+    /// shrinks, which ran away in the dam break's cavity collapse.
+    #[default]
+    Ceiling,
+    /// The current adaptive step.
+    Current,
+}
+
 /// Preconditioner of the PPE conjugate gradients (pressure/).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
@@ -197,6 +211,8 @@ pub struct SolverParams {
     pub re_lap_factor: f64,
     /// γ of the mixed PPE source (eq. 11).
     pub gamma: f64,
+    /// Which Δt the density-error term of eq. 11 uses.
+    pub gamma_step: DensityTermStep,
     /// Pressure gradient form.
     pub gradient: GradientForm,
     /// Correction of the gradient.
@@ -243,6 +259,7 @@ impl Default for SolverParams {
             re_factor: 2.1,
             re_lap_factor: 4.0,
             gamma: 0.01,
+            gamma_step: DensityTermStep::Ceiling,
             gradient: GradientForm::PMin,
             gradient_correction: GradientCorrection::Interior,
             correction_min_eigenvalue: 0.8,

@@ -15,8 +15,8 @@ use crate::operators::correction::{self, inverse_moment_matrices};
 use crate::operators::laplacian::LaplacianModel;
 use crate::operators::{divergence, laplacian_vector, number_density, pressure_gradient};
 use crate::params::{
-    DummyPressure, GradientCorrection, LeavePolicy, Physics, SolverParams, StabilizerStage,
-    TimeParams,
+    DensityTermStep, DummyPressure, GradientCorrection, LeavePolicy, Physics, SolverParams,
+    StabilizerStage, TimeParams,
 };
 use crate::particles::{Kind, Particles};
 use crate::pressure::assemble::PpeCoefficients;
@@ -257,9 +257,14 @@ impl Simulation {
             p.kind[i] != Kind::Dummy
         });
         let gamma = self.solver.gamma;
+        let dt_density = match self.solver.gamma_step {
+            DensityTermStep::Ceiling => self.dt_max.max(dt),
+            DensityTermStep::Current => dt,
+        };
         let source: Vec<f64> = (0..p.len())
             .map(|i| {
-                (1.0 - gamma) * rho / dt * div[i] - gamma * rho / (dt * dt) * (n_k[i] - r.n0) / r.n0
+                (1.0 - gamma) * rho / dt * div[i]
+                    - gamma * rho / (dt_density * dt_density) * (n_k[i] - r.n0) / r.n0
             })
             .collect();
         let coefficients = PpeCoefficients {
@@ -644,5 +649,67 @@ mod tests {
             "{dt} vs {}",
             0.2 * l / u
         );
+    }
+
+    #[test]
+    fn the_density_term_uses_the_step_ceiling_by_default() {
+        // γ = 1 leaves only the density-error term of eq. 11, so the solved
+        // pressure is proportional to 1/Δt_density²: with a step ten times below
+        // the ceiling, "current" must give 100 times the pressure of "ceiling".
+        let l = 0.05;
+        let run = |gamma_step: DensityTermStep| {
+            let mut p = Particles::default();
+            fill_block(
+                &mut p,
+                &FluidBlock {
+                    origin: [0.0, 0.0],
+                    size: [0.4, 0.4],
+                },
+                l,
+            );
+            // Compress the column a little so that n ≠ n⁰.
+            for q in p.pos.iter_mut() {
+                q[1] *= 0.98;
+            }
+            add_tank_walls(
+                &mut p,
+                &Tank {
+                    width: 0.4,
+                    height: 0.6,
+                },
+                l,
+                4,
+            );
+            let solver = SolverParams {
+                gamma: 1.0,
+                gamma_step,
+                ppe_tolerance: 1e-12,
+                ..SolverParams::default()
+            };
+            let time = TimeParams {
+                dt_max: Some(1e-3),
+                ..TimeParams::default()
+            };
+            let m = 5.0 * l;
+            let mut sim = Simulation::new(
+                p,
+                Physics::default(),
+                solver,
+                time,
+                [[-m, -m], [0.4 + m, 1.0]],
+            )
+            .unwrap();
+            sim.dt = 1e-4;
+            sim.step().unwrap();
+            // Fluid only: dummies add a hydrostatic offset that does not scale.
+            let p = &sim.particles;
+            (0..p.len())
+                .filter(|&i| p.kind[i] == Kind::Fluid)
+                .fold(0.0f64, |a, i| a.max(p.pressure[i]))
+        };
+        let (ceiling, current) = (run(DensityTermStep::Ceiling), run(DensityTermStep::Current));
+        assert!(ceiling > 0.0);
+        let ratio = current / ceiling;
+        assert!((ratio - 100.0).abs() < 1e-6 * 100.0, "ratio {ratio}");
     }
 }
