@@ -117,12 +117,14 @@ pub enum LeavePolicy {
 #[serde(rename_all = "snake_case")]
 pub enum DensityTermStep {
     /// The step ceiling `dt_max`: a density error is corrected over a fixed time,
-    /// as with the fixed step eq. 11 was written for. With the current step, the
+    /// as with the fixed step eq. 11 was written for (with the current step the
     /// pressure that answers a given compression grows like 1/Δt² when the step
-    /// shrinks, which ran away in the dam break's cavity collapse.
-    #[default]
+    /// shrinks). Measured in the dam break: it delays the H/d = 120 cavity-collapse
+    /// runaway (1.64 → 1.78 s) but brings one at H/d = 60 (2.03 s) that the
+    /// current step does not have, so it is not the default (docs/VALIDATION.md).
     Ceiling,
-    /// The current adaptive step.
+    /// The current adaptive step (the default).
+    #[default]
     Current,
 }
 
@@ -259,7 +261,7 @@ impl Default for SolverParams {
             re_factor: 2.1,
             re_lap_factor: 4.0,
             gamma: 0.01,
-            gamma_step: DensityTermStep::Ceiling,
+            gamma_step: DensityTermStep::Current,
             gradient: GradientForm::PMin,
             gradient_correction: GradientCorrection::Interior,
             correction_min_eigenvalue: 0.8,

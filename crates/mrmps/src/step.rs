@@ -652,7 +652,7 @@ mod tests {
     }
 
     #[test]
-    fn the_density_term_uses_the_step_ceiling_by_default() {
+    fn the_density_term_takes_the_current_step_or_the_ceiling() {
         // γ = 1 leaves only the density-error term of eq. 11, so the solved
         // pressure is proportional to 1/Δt_density²: with a step ten times below
         // the ceiling, "current" must give 100 times the pressure of "ceiling".
