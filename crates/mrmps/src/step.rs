@@ -189,10 +189,12 @@ impl Simulation {
             r.re.max(self.solver.pair_stabilizer.cutoff * r.spacing)
                 .max(self.solver.collision.distance * r.spacing)
                 + skin;
+        let short_list;
         let short = if short_radius < list.radius {
-            list.within(&self.particles.pos, short_radius)
+            short_list = list.within(&self.particles.pos, short_radius);
+            &short_list
         } else {
-            list.clone()
+            &list
         };
         let t1 = Instant::now();
         self.timers.neighbor_search += (t1 - t0).as_secs_f64();
@@ -200,7 +202,7 @@ impl Simulation {
         let p = &self.particles;
         let is_fluid = |i: usize| p.kind[i] == Kind::Fluid;
         // Number density at r^k for the γ term of eq. 11.
-        let n_k = number_density(&p.pos, &short, k, r.re);
+        let n_k = number_density(&p.pos, short, k, r.re);
         // Stage 1: explicit viscosity (eq. 8 on u) and gravity, u* and r*.
         let lap_u = laplacian_vector(&p.pos, &p.vel, &list, &self.laplacian(), is_fluid);
         let gmag = g[0].hypot(g[1]);
@@ -209,7 +211,7 @@ impl Simulation {
                 pos,
                 &p.kind,
                 &p.spacing,
-                &short,
+                short,
                 &self.solver.pair_stabilizer,
                 gmag,
                 r.n0,
@@ -234,7 +236,7 @@ impl Simulation {
                 &vel_star,
                 &p.kind,
                 &p.spacing,
-                &short,
+                short,
                 &self.solver.collision,
             );
             for i in 0..p.len() {
@@ -247,13 +249,13 @@ impl Simulation {
         let t_stage2 = Instant::now();
         self.timers.other += (t_stage2 - t1).as_secs_f64();
         // Stage 2: number density and free surface at r*, then the PPE (eq. 11).
-        let n_star = number_density(&pos_star, &short, k, r.re);
-        let f_star = asymmetry(&pos_star, &short, k, r.re, r.n0);
+        let n_star = number_density(&pos_star, short, k, r.re);
+        let f_star = asymmetry(&pos_star, short, k, r.re, r.n0);
         let test = self.surface_test();
         let free_surface: Vec<bool> = (0..p.len())
             .map(|i| p.kind[i] != Kind::Dummy && test.is_surface(n_star[i], f_star[i]))
             .collect();
-        let div = divergence(&pos_star, &vel_star, &short, k, r.re, r.n0, |i| {
+        let div = divergence(&pos_star, &vel_star, short, k, r.re, r.n0, |i| {
             p.kind[i] != Kind::Dummy
         });
         let gamma = self.solver.gamma;
@@ -336,7 +338,7 @@ impl Simulation {
         let mut grad = pressure_gradient(
             &pos_star,
             &pressure,
-            &short,
+            short,
             k,
             r.re,
             r.n0,
@@ -347,7 +349,7 @@ impl Simulation {
         if self.solver.gradient_correction == GradientCorrection::Interior {
             let inv = inverse_moment_matrices(
                 &pos_star,
-                &short,
+                short,
                 k,
                 r.re,
                 r.n0,
@@ -384,7 +386,7 @@ impl Simulation {
                     spacing: &p.spacing,
                     free_surface: &free_surface,
                 },
-                &short,
+                short,
                 k,
                 r.re,
                 r.n0,
@@ -404,7 +406,7 @@ impl Simulation {
         // Speeds for the next step: spray that had no neighbour within the short
         // radius at the start of this step is limited by `courant_isolated` only
         // (measured before `check_state` may remove particles and shift indices).
-        let (bulk_speed, isolated_speed) = self.max_speeds(&short);
+        let (bulk_speed, isolated_speed) = self.max_speeds(short);
         self.check_state()?;
         let max_speed = bulk_speed.max(isolated_speed);
         self.dt = self.next_dt(bulk_speed, isolated_speed)?;
@@ -523,45 +525,66 @@ mod tests {
     use super::*;
     use crate::geometry::{add_tank_walls, fill_block, FluidBlock, Tank};
 
-    /// A small still tank with one extra fluid particle far above the domain.
-    fn tank_with_a_stray_particle(on_leave: LeavePolicy) -> Simulation {
-        let l = 0.05;
+    /// Spacing of the test tanks.
+    const L: f64 = 0.05;
+
+    /// A column of fluid `side` wide and high filling a tank `side` wide and
+    /// `tank_height` high (4 dummy layers), the domain reaching up to `top`;
+    /// `edit` changes the fluid before the walls are added.
+    fn tank(
+        side: f64,
+        tank_height: f64,
+        top: f64,
+        edit: impl FnOnce(&mut Particles),
+        solver: SolverParams,
+        time: TimeParams,
+    ) -> Simulation {
         let mut p = Particles::default();
         fill_block(
             &mut p,
             &FluidBlock {
                 origin: [0.0, 0.0],
-                size: [0.3, 0.3],
+                size: [side, side],
             },
-            l,
+            L,
         );
-        p.push([0.15, 5.0], Kind::Fluid, l);
+        edit(&mut p);
         add_tank_walls(
             &mut p,
             &Tank {
-                width: 0.3,
-                height: 0.5,
+                width: side,
+                height: tank_height,
             },
-            l,
+            L,
             4,
         );
-        let solver = SolverParams {
-            on_leave,
-            ..SolverParams::default()
-        };
-        let time = TimeParams {
-            dt_max: Some(2e-3),
-            ..TimeParams::default()
-        };
-        let m = 5.0 * l;
+        let m = 5.0 * L;
         Simulation::new(
             p,
             Physics::default(),
             solver,
             time,
-            [[-m, -m], [0.3 + m, 1.0]],
+            [[-m, -m], [side + m, top]],
         )
         .unwrap()
+    }
+
+    /// A small still tank with one extra fluid particle far above the domain.
+    fn tank_with_a_stray_particle(on_leave: LeavePolicy) -> Simulation {
+        tank(
+            0.3,
+            0.5,
+            1.0,
+            |p| p.push([0.15, 5.0], Kind::Fluid, L),
+            SolverParams {
+                on_leave,
+                ..SolverParams::default()
+            },
+            TimeParams {
+                dt_max: Some(2e-3),
+                ..TimeParams::default()
+            },
+        )
     }
 
     #[test]
@@ -595,59 +618,40 @@ mod tests {
     #[test]
     fn isolated_spray_is_limited_by_its_own_courant_number() {
         // A still tank and one drop far above it, rising at 10 m/s.
-        let l = 0.05;
         let build = |courant_isolated: f64| {
-            let mut p = Particles::default();
-            fill_block(
-                &mut p,
-                &FluidBlock {
-                    origin: [0.0, 0.0],
-                    size: [0.3, 0.3],
+            let mut drop = 0;
+            let mut sim = tank(
+                0.3,
+                1.5,
+                3.0,
+                |p| {
+                    drop = p.len();
+                    p.push([0.15, 0.8], Kind::Fluid, L);
+                    p.vel[drop] = [0.0, 10.0];
                 },
-                l,
-            );
-            let drop = p.len();
-            p.push([0.15, 0.8], Kind::Fluid, l);
-            p.vel[drop] = [0.0, 10.0];
-            add_tank_walls(
-                &mut p,
-                &Tank {
-                    width: 0.3,
-                    height: 1.5,
-                },
-                l,
-                4,
-            );
-            let time = TimeParams {
-                dt_max: Some(1e-2),
-                courant_isolated,
-                ..TimeParams::default()
-            };
-            let m = 5.0 * l;
-            let mut sim = Simulation::new(
-                p,
-                Physics::default(),
                 SolverParams::default(),
-                time,
-                [[-m, -m], [0.3 + m, 3.0]],
-            )
-            .unwrap();
+                TimeParams {
+                    dt_max: Some(1e-2),
+                    courant_isolated,
+                    ..TimeParams::default()
+                },
+            );
             sim.step().unwrap();
             let u = sim.particles.vel[drop][1].abs();
             (sim.dt, u)
         };
         let (dt, u) = build(0.5);
         assert!(
-            (dt - 0.5 * l / u).abs() < 1e-12 * dt,
+            (dt - 0.5 * L / u).abs() < 1e-12 * dt,
             "{dt} vs {}",
-            0.5 * l / u
+            0.5 * L / u
         );
         // With the classic rule (the same C for all) the drop sets C·L/u.
         let (dt, u) = build(0.2);
         assert!(
-            (dt - 0.2 * l / u).abs() < 1e-12 * dt,
+            (dt - 0.2 * L / u).abs() < 1e-12 * dt,
             "{dt} vs {}",
-            0.2 * l / u
+            0.2 * L / u
         );
     }
 
@@ -656,49 +660,24 @@ mod tests {
         // γ = 1 leaves only the density-error term of eq. 11, so the solved
         // pressure is proportional to 1/Δt_density²: with a step ten times below
         // the ceiling, "current" must give 100 times the pressure of "ceiling".
-        let l = 0.05;
         let run = |gamma_step: DensityTermStep| {
-            let mut p = Particles::default();
-            fill_block(
-                &mut p,
-                &FluidBlock {
-                    origin: [0.0, 0.0],
-                    size: [0.4, 0.4],
+            let mut sim = tank(
+                0.4,
+                0.6,
+                1.0,
+                // Compress the column a little so that n ≠ n⁰.
+                |p| p.pos.iter_mut().for_each(|q| q[1] *= 0.98),
+                SolverParams {
+                    gamma: 1.0,
+                    gamma_step,
+                    ppe_tolerance: 1e-12,
+                    ..SolverParams::default()
                 },
-                l,
-            );
-            // Compress the column a little so that n ≠ n⁰.
-            for q in p.pos.iter_mut() {
-                q[1] *= 0.98;
-            }
-            add_tank_walls(
-                &mut p,
-                &Tank {
-                    width: 0.4,
-                    height: 0.6,
+                TimeParams {
+                    dt_max: Some(1e-3),
+                    ..TimeParams::default()
                 },
-                l,
-                4,
             );
-            let solver = SolverParams {
-                gamma: 1.0,
-                gamma_step,
-                ppe_tolerance: 1e-12,
-                ..SolverParams::default()
-            };
-            let time = TimeParams {
-                dt_max: Some(1e-3),
-                ..TimeParams::default()
-            };
-            let m = 5.0 * l;
-            let mut sim = Simulation::new(
-                p,
-                Physics::default(),
-                solver,
-                time,
-                [[-m, -m], [0.4 + m, 1.0]],
-            )
-            .unwrap();
             sim.dt = 1e-4;
             sim.step().unwrap();
             // Fluid only: dummies add a hydrostatic offset that does not scale.
