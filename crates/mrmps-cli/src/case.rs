@@ -8,7 +8,7 @@
 //! are those of the serde types (`deny_unknown_fields`), so this list never goes
 //! out of date when a parameter is added.
 
-use mrmps::geometry::{add_tank_walls, fill_block, FluidBlock, Tank};
+use mrmps::geometry::{add_tank_walls, fill_block_zoned, FluidBlock, Tank, Zone};
 use mrmps::params::{Physics, SolverParams, TimeParams};
 use mrmps::probes::Probe;
 use mrmps::Particles;
@@ -34,12 +34,32 @@ pub struct Geometry {
     pub tank_width: f64,
     /// Inner tank (side wall) height [m].
     pub tank_height: f64,
-    /// Particle spacing L [m].
+    /// Particle spacing L [m] of the fluid outside every zone.
     pub spacing: f64,
-    /// Dummy layers behind the wall layer; default: enough for the Laplacian radius.
+    /// Spacing of the wall and dummy particles [m]; default: the finest fluid spacing.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_spacing: Option<f64>,
+    /// Dummy layers behind the wall layer; default: enough for the Laplacian radius
+    /// of every pair of sizes.
     pub dummy_layers: Option<usize>,
     /// Rectangles of fluid.
     pub fluid: Vec<Block>,
+    /// Resolution zones (multi-resolution): the fluid inside each has its spacing;
+    /// where zones overlap the later one wins.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub zones: Vec<ZoneSpec>,
+}
+
+/// One `[[geometry.zones]]` rectangle.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ZoneSpec {
+    /// Lower-left corner [m].
+    pub origin: [f64; 2],
+    /// Width and height [m].
+    pub size: [f64; 2],
+    /// Particle spacing inside [m].
+    pub spacing: f64,
 }
 
 /// One `[[geometry.fluid]]` rectangle.
@@ -694,11 +714,72 @@ fn geometry_issues(c: &Case, is: &mut Issues) {
     positive(is, &["geometry", "spacing"], g.spacing, " (m)");
     positive(is, &["geometry", "tank_width"], g.tank_width, " (m)");
     positive(is, &["geometry", "tank_height"], g.tank_height, " (m)");
+    if let Some(w) = g.wall_spacing {
+        positive(is, &["geometry", "wall_spacing"], w, " (m)");
+    }
+    for (k, z) in g.zones.iter().enumerate() {
+        let path = |field: &str| {
+            vec![
+                Seg::Key("geometry".into()),
+                Seg::Key("zones".into()),
+                Seg::Index(k),
+                Seg::Key(field.into()),
+            ]
+        };
+        if !finite_positive(z.spacing) {
+            is.push((
+                path("spacing"),
+                format!("{}: must be a positive number (m)", z.spacing),
+            ));
+        } else if finite_positive(g.spacing) {
+            let ratio = (z.spacing / g.spacing).max(g.spacing / z.spacing);
+            if ratio > 16.0 {
+                is.push((
+                    path("spacing"),
+                    format!(
+                        "{}: {ratio:.0} times the base spacing {}: at most 16 (a 2:1 ratio between neighbouring zones is what the method is tested with)",
+                        z.spacing, g.spacing
+                    ),
+                ));
+            }
+        }
+        if !(z.origin.iter().all(|v| v.is_finite()) && z.size.iter().all(|v| finite_positive(*v))) {
+            is.push((
+                path("size"),
+                format!(
+                    "origin {:?}, size {:?}: the size must be two positive numbers and the origin finite (m)",
+                    z.origin, z.size
+                ),
+            ));
+        }
+    }
     if is.len() > before {
         return; // the checks below need a spacing and a tank
     }
+    let sizes = mrmps::resolution::distinct_spacings(
+        &std::iter::once(g.spacing)
+            .chain(g.zones.iter().map(|z| z.spacing))
+            .chain(std::iter::once(c.wall_spacing()))
+            .collect::<Vec<_>>(),
+    );
+    if sizes.len() > mrmps::resolution::MAX_SIZES {
+        is.push((
+            key(&["geometry", "zones"]),
+            format!(
+                "{} particle sizes: at most {} are supported",
+                sizes.len(),
+                mrmps::resolution::MAX_SIZES
+            ),
+        ));
+    }
     let l = g.spacing;
-    let needed = dummy_layers_needed(&c.solver);
+    let needed = if c.is_multi_resolution() {
+        let mut auto = c.clone();
+        auto.geometry.dummy_layers = None;
+        auto.dummy_layers().saturating_sub(1)
+    } else {
+        dummy_layers_needed(&c.solver)
+    };
     if let Some(layers) = g.dummy_layers {
         if layers < needed {
             is.push((
@@ -766,6 +847,15 @@ fn geometry_issues(c: &Case, is: &mut Issues) {
             ));
         }
         fluid_count += nx * ny;
+        for z in &g.zones {
+            let common = |d: usize| {
+                ((b.origin[d] + b.size[d]).min(z.origin[d] + z.size[d])
+                    - b.origin[d].max(z.origin[d]))
+                .max(0.0)
+            };
+            fluid_count +=
+                common(0) * common(1) * (1.0 / (z.spacing * z.spacing) - 1.0 / (l * l)).max(0.0);
+        }
     }
     for (a, ba) in g.fluid.iter().enumerate() {
         for (b, bb) in g.fluid.iter().enumerate().skip(a + 1) {
@@ -790,7 +880,8 @@ fn geometry_issues(c: &Case, is: &mut Issues) {
         }
     }
     let layers = (c.dummy_layers() as f64).min(1e12) + 1.0;
-    let (nx, ny) = ((g.tank_width / l).round(), (g.tank_height / l).round());
+    let lw = c.wall_spacing();
+    let (nx, ny) = ((g.tank_width / lw).round(), (g.tank_height / lw).round());
     let walls = (nx + 2.0 * layers) * (ny + layers) - nx * ny;
     let total = fluid_count + walls;
     if total > MAX_PARTICLES {
@@ -863,7 +954,7 @@ fn solver_issues(s: &SolverParams, is: &mut Issues) {
 
 fn probe_issues(c: &Case, is: &mut Issues) {
     let g = &c.geometry;
-    let (w, h, l) = (g.tank_width, g.tank_height, g.spacing);
+    let (w, h, l) = (g.tank_width, g.tank_height, c.wall_spacing());
     let tol = 1e-9 * w.max(h).max(l);
     let mut names = std::collections::HashSet::new();
     for (k, p) in c.probes.iter().enumerate() {
@@ -965,7 +1056,7 @@ fn wall_sensor_sees_a_wall(w: f64, h: f64, l: f64, x: f64, y: f64, size: f64) ->
 /// Things that run but may not be what was meant.
 fn warnings(c: &Case) -> Issues {
     let g = &c.geometry;
-    let l = g.spacing;
+    let l = c.wall_spacing();
     let mut ws = Issues::new();
     let k = g.tank_width / l;
     if (k - k.round()).abs() > 1e-6 {
@@ -990,6 +1081,28 @@ fn warnings(c: &Case) -> Issues {
                 g.tank_height
             ),
         ));
+    }
+    let l = g.spacing;
+    if !g.zones.is_empty() {
+        let zones = c.zones();
+        for (k, b) in g.fluid.iter().enumerate() {
+            let mut p = Particles::default();
+            let block = FluidBlock {
+                origin: b.origin,
+                size: b.size,
+            };
+            fill_block_zoned(&mut p, &block, l, &zones);
+            let covered: f64 = p.spacing.iter().map(|s| s * s).sum();
+            let area = b.size[0] * b.size[1];
+            if (covered - area).abs() > 1e-6 * area {
+                ws.push((
+                    vec![Seg::Key("geometry".into()), Seg::Key("fluid".into()), Seg::Index(k)],
+                    format!(
+                        "the zones do not tile this block: its particles stand for {covered:.6} m² of its {area:.6} m² (gaps or overlaps at the zone edges); put each zone edge on the lattice lines of the coarser size around it (whole multiples of its spacing from the block corner)"
+                    ),
+                ));
+            }
+        }
     }
     for (k, b) in g.fluid.iter().enumerate() {
         let (nx, ny) = (cells(b.size[0], l), cells(b.size[1], l));
@@ -1025,38 +1138,95 @@ fn warnings(c: &Case) -> Issues {
 }
 
 impl Case {
-    /// Multiplies the particle spacing by `f` (`--spacing-scale`).
+    /// Multiplies every particle spacing by `f` (`--spacing-scale`): the base
+    /// spacing, the zones' and the walls'.
     pub fn scale_spacing(&mut self, f: f64) {
-        self.geometry.spacing *= f;
+        let g = &mut self.geometry;
+        g.spacing *= f;
+        if let Some(w) = g.wall_spacing.as_mut() {
+            *w *= f;
+        }
+        for z in &mut g.zones {
+            z.spacing *= f;
+        }
+    }
+
+    /// The spacing of the walls: `geometry.wall_spacing`, by default the finest
+    /// fluid spacing.
+    pub fn wall_spacing(&self) -> f64 {
+        let g = &self.geometry;
+        g.wall_spacing
+            .unwrap_or_else(|| g.zones.iter().map(|z| z.spacing).fold(g.spacing, f64::min))
+    }
+
+    /// True when the case has more than one particle size.
+    pub fn is_multi_resolution(&self) -> bool {
+        let g = &self.geometry;
+        let l = g.spacing;
+        let same = |s: f64| (s - l).abs() <= 1e-9 * l;
+        !(g.zones.iter().all(|z| same(z.spacing)) && same(self.wall_spacing()))
     }
 
     /// Dummy layers in use: `geometry.dummy_layers`, by default ceil(re_lap_factor)
-    /// (4), or more if the number-density radius needs more.
+    /// (4), or more if the number-density radius needs more. With several sizes,
+    /// a fluid particle of spacing L_f half its spacing from the wall line must
+    /// see wall layers (spacing L_w) out to the pair radius (r·L_f + r·L_w)/2 of
+    /// eq. 15: ceil(((r L_f + r L_w)/2 − L_f/2 + L_w/2)/L_w) layers, which is
+    /// ceil(r) for one size.
     pub fn dummy_layers(&self) -> usize {
         self.geometry.dummy_layers.unwrap_or_else(|| {
-            (self.solver.re_lap_factor.ceil() as usize).max(dummy_layers_needed(&self.solver))
+            let single =
+                (self.solver.re_lap_factor.ceil() as usize).max(dummy_layers_needed(&self.solver));
+            if !self.is_multi_resolution() {
+                return single;
+            }
+            let r = self.solver.re_factor.max(self.solver.re_lap_factor);
+            let lw = self.wall_spacing();
+            let g = &self.geometry;
+            std::iter::once(g.spacing)
+                .chain(g.zones.iter().map(|z| z.spacing))
+                .map(|lf| {
+                    let reach = 0.5 * (r * lf + r * lw) - 0.5 * lf + 0.5 * lw;
+                    (reach / lw - 1e-9).ceil().max(0.0) as usize
+                })
+                .fold(single, usize::max)
         })
     }
 
-    /// Builds the particles: fluid blocks, then the walls.
+    /// The library's zones of the case.
+    pub fn zones(&self) -> Vec<Zone> {
+        self.geometry
+            .zones
+            .iter()
+            .map(|z| Zone {
+                origin: z.origin,
+                size: z.size,
+                spacing: z.spacing,
+            })
+            .collect()
+    }
+
+    /// Builds the particles: fluid blocks (with their zones), then the walls.
     pub fn particles(&self) -> Particles {
         let g = &self.geometry;
         let mut p = Particles::default();
+        let zones = self.zones();
         for b in &g.fluid {
-            fill_block(
+            fill_block_zoned(
                 &mut p,
                 &FluidBlock {
                     origin: b.origin,
                     size: b.size,
                 },
                 g.spacing,
+                &zones,
             );
         }
         let tank = Tank {
             width: g.tank_width,
             height: g.tank_height,
         };
-        add_tank_walls(&mut p, &tank, g.spacing, self.dummy_layers());
+        add_tank_walls(&mut p, &tank, self.wall_spacing(), self.dummy_layers());
         p
     }
 
@@ -1064,7 +1234,7 @@ impl Case {
     /// high again above the walls.
     pub fn domain(&self) -> [[f64; 2]; 2] {
         let g = &self.geometry;
-        let m = (self.dummy_layers() + 1) as f64 * g.spacing;
+        let m = (self.dummy_layers() + 1) as f64 * self.wall_spacing();
         [[-m, -m], [g.tank_width + m, 2.0 * g.tank_height]]
     }
 }

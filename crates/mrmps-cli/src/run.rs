@@ -92,6 +92,10 @@ pub struct Summary {
     #[serde(skip_serializing_if = "Option::is_none")]
     failure: Option<Failure>,
     particles: Counts,
+    /// Particles of every kind by spacing (spacing in m, as text → count).
+    particles_by_spacing: std::collections::BTreeMap<String, usize>,
+    /// Fluid particles by spacing.
+    fluid_by_spacing: std::collections::BTreeMap<String, usize>,
     steps: u64,
     simulated_time: f64,
     wall_seconds: f64,
@@ -649,6 +653,8 @@ impl Session<'_> {
                 dummy: p.count(Kind::Dummy),
                 removed_fluid: self.initial_fluid.saturating_sub(p.count(Kind::Fluid)),
             },
+            particles_by_spacing: by_spacing(p, |_| true),
+            fluid_by_spacing: by_spacing(p, |k| k == Kind::Fluid),
             steps: sim.step_count,
             simulated_time: sim.time,
             wall_seconds: self.wall_seconds(),
@@ -671,6 +677,31 @@ impl Session<'_> {
         let text = serde_json::to_string_pretty(&summary).map_err(std::io::Error::other)?;
         write_file_atomic(&self.dir.join(SUMMARY), (text + "\n").as_bytes())
     }
+}
+
+/// Counts of the particles whose kind passes `keep`, by spacing; the key is the
+/// size class's spacing in m, written as the shortest decimal that reads back.
+fn by_spacing(
+    p: &Particles,
+    keep: impl Fn(Kind) -> bool,
+) -> std::collections::BTreeMap<String, usize> {
+    let sizes = mrmps::resolution::distinct_spacings(&p.spacing);
+    let mut counts = vec![0usize; sizes.len()];
+    for (s, &k) in p.spacing.iter().zip(&p.kind) {
+        if keep(k) {
+            let c = sizes
+                .iter()
+                .position(|&x| (x - s).abs() <= 1e-9 * x)
+                .unwrap_or(0);
+            counts[c] += 1;
+        }
+    }
+    sizes
+        .iter()
+        .zip(counts)
+        .filter(|(_, n)| *n > 0)
+        .map(|(s, n)| (format!("{s}"), n))
+        .collect()
 }
 
 /// The fastest fluid particle with a finite speed: index, position, speed.

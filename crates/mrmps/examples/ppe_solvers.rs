@@ -10,13 +10,13 @@
 use mrmps::geometry::{add_tank_walls, fill_block, FluidBlock, Tank};
 use mrmps::kernel::KernelKind;
 use mrmps::neighbors;
-use mrmps::operators::laplacian::LaplacianModel;
 use mrmps::params::Preconditioner;
 use mrmps::particles::{Kind, Particles};
 use mrmps::pressure::amg::{AmgHierarchy, AmgSettings};
 use mrmps::pressure::assemble::PpeCoefficients;
 use mrmps::pressure::{assemble_ppe, solve_pcg_with, Preconditioning};
 use mrmps::reference::ReferenceValues;
+use mrmps::resolution::Resolution;
 use std::time::Instant;
 
 fn main() {
@@ -66,13 +66,9 @@ fn compare() {
             .map(|i| p.pos[i][1] > h - 1.5 * l && p.kind[i] != Kind::Dummy)
             .collect();
         let source = vec![-1000.0 * 9.81 / l; p.len()];
+        let res = Resolution::uniform(KernelKind::Zhang2012, r);
         let c = PpeCoefficients {
-            laplacian: LaplacianModel {
-                kernel: KernelKind::Zhang2012,
-                re_lap: r.re_lap,
-                n0_lap: r.n0_lap,
-                lambda0: r.lambda0,
-            },
+            pairs: res.bind(&[]),
             compressibility_diagonal: 0.0,
         };
         let sys = assemble_ppe(&p.pos, &p.kind, &surface, &list, &source, &c);

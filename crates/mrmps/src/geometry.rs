@@ -35,6 +35,64 @@ pub fn fill_block(p: &mut Particles, block: &FluidBlock, l: f64) {
     }
 }
 
+/// A rectangle of the domain whose fluid gets its own particle spacing
+/// (multi-resolution). Where zones overlap, the later one wins.
+#[derive(Debug, Clone, Copy)]
+pub struct Zone {
+    /// Lower-left corner [m].
+    pub origin: [f64; 2],
+    /// Width and height [m].
+    pub size: [f64; 2],
+    /// Particle spacing inside the zone [m].
+    pub spacing: f64,
+}
+
+impl Zone {
+    fn contains(&self, p: [f64; 2]) -> bool {
+        (0..2).all(|d| p[d] > self.origin[d] && p[d] < self.origin[d] + self.size[d])
+    }
+}
+
+/// Fills a block with particles of spacing `base` outside the zones and of each
+/// zone's spacing inside it. Each lattice is anchored at the lower-left corner
+/// of its part of the block, and a lattice cell belongs to the zone (or to the
+/// base) that holds its centre, the last zone winning: with zone edges on the
+/// coarser lattices' lines the parts tile the block without gap or overlap, and
+/// particles on the two sides of a zone edge sit (L_a + L_b)/2 apart.
+/// Without zones this is `fill_block`.
+pub fn fill_block_zoned(p: &mut Particles, block: &FluidBlock, base: f64, zones: &[Zone]) {
+    let owner = |q: [f64; 2]| zones.iter().rposition(|z| z.contains(q));
+    let mut fill = |origin: [f64; 2], size: [f64; 2], l: f64, me: Option<usize>| {
+        let nx = (size[0] / l + 1e-9).floor() as usize;
+        let ny = (size[1] / l + 1e-9).floor() as usize;
+        for j in 0..ny {
+            for i in 0..nx {
+                let q = [
+                    origin[0] + (i as f64 + 0.5) * l,
+                    origin[1] + (j as f64 + 0.5) * l,
+                ];
+                if owner(q) == me {
+                    p.push(q, Kind::Fluid, l);
+                }
+            }
+        }
+    };
+    fill(block.origin, block.size, base, None);
+    for (k, z) in zones.iter().enumerate() {
+        let lo = [
+            block.origin[0].max(z.origin[0]),
+            block.origin[1].max(z.origin[1]),
+        ];
+        let hi = [
+            (block.origin[0] + block.size[0]).min(z.origin[0] + z.size[0]),
+            (block.origin[1] + block.size[1]).min(z.origin[1] + z.size[1]),
+        ];
+        if hi[0] > lo[0] && hi[1] > lo[1] {
+            fill(lo, [hi[0] - lo[0], hi[1] - lo[1]], z.spacing, Some(k));
+        }
+    }
+}
+
 /// Adds the tank walls: one layer of wall particles at half a spacing outside the
 /// fluid region, then `dummy_layers` layers of dummy particles behind it. Every
 /// dummy points to the wall particle nearest to it (`wall_ref`), whose pressure it
@@ -104,6 +162,49 @@ pub fn add_tank_walls(p: &mut Particles, tank: &Tank, l: f64, dummy_layers: usiz
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn zones_tile_a_block_with_two_sizes() {
+        let block = FluidBlock {
+            origin: [0.0, 0.0],
+            size: [1.0, 1.0],
+        };
+        let zone = Zone {
+            origin: [-1.0, -1.0],
+            size: [3.0, 1.4],
+            spacing: 0.05,
+        };
+        let mut p = Particles::default();
+        fill_block_zoned(&mut p, &block, 0.1, &[zone]);
+        let fine = p.spacing.iter().filter(|&&s| s == 0.05).count();
+        let coarse = p.spacing.iter().filter(|&&s| s == 0.1).count();
+        assert_eq!(fine, 20 * 8);
+        assert_eq!(coarse, 10 * 6);
+        // The covered area is the block's.
+        let area: f64 = p.spacing.iter().map(|s| s * s).sum();
+        assert!((area - 1.0).abs() < 1e-12);
+        // Across the interface y = 0.4: fine top row at 0.375, coarse bottom at 0.45.
+        let top_fine = p
+            .pos
+            .iter()
+            .zip(&p.spacing)
+            .filter(|(_, &s)| s == 0.05)
+            .map(|(q, _)| q[1])
+            .fold(0.0, f64::max);
+        let low_coarse = p
+            .pos
+            .iter()
+            .zip(&p.spacing)
+            .filter(|(_, &s)| s == 0.1)
+            .map(|(q, _)| q[1])
+            .fold(1.0, f64::min);
+        assert!((top_fine - 0.375).abs() < 1e-12 && (low_coarse - 0.45).abs() < 1e-12);
+        // No zones: the plain fill.
+        let (mut a, mut b) = (Particles::default(), Particles::default());
+        fill_block_zoned(&mut a, &block, 0.1, &[]);
+        fill_block(&mut b, &block, 0.1);
+        assert_eq!(a.pos, b.pos);
+    }
 
     #[test]
     fn block_counts_and_extent() {

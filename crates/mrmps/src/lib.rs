@@ -4,6 +4,7 @@
 //!
 //! Where to find each part of the method:
 //! - [`kernel`]: the weight function (eq. 3, 4); [`reference`]: n⁰, λ⁰, |F|⁰ of the lattice;
+//! - [`resolution`]: particle sizes and their pair rules (eq. 14-17);
 //! - [`neighbors`]: the cell-list neighbour search;
 //! - [`operators`]: number density, gradient (eq. 5, 6), divergence (eq. 7), Laplacian (eq. 8, 9);
 //! - [`surface`]: free-surface detection (eq. 12, 13);
@@ -26,6 +27,7 @@ pub mod particles;
 pub mod pressure;
 pub mod probes;
 pub mod reference;
+pub mod resolution;
 pub mod stabilizers;
 pub mod step;
 pub mod surface;

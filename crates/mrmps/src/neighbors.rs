@@ -43,6 +43,26 @@ impl NeighborList {
         })
     }
 
+    /// The sub-list of the pairs closer than (radius[c_i] + radius[c_j])/2, with c
+    /// the size classes of `class` (empty: one class): the short list of a run
+    /// with particles of several sizes. Each radius is at most the list's.
+    pub fn within_by_size(&self, pos: &[[f64; 2]], class: &[u8], radius: &[f64]) -> NeighborList {
+        if class.is_empty() {
+            return self.within(pos, radius[0]);
+        }
+        let n = self.start.len().saturating_sub(1);
+        let close = |i: usize, j: u32| {
+            let (p, q) = (pos[i], pos[j as usize]);
+            let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+            let r = 0.5 * (radius[class[i] as usize] + radius[class[j as usize] as usize]);
+            dx * dx + dy * dy < r * r
+        };
+        let max = radius.iter().copied().fold(0.0, f64::max);
+        collect_lists(n, max, |i, out| {
+            out.extend(self.of(i).iter().copied().filter(|&j| close(i, j)));
+        })
+    }
+
     /// Total number of stored pairs (each unordered pair counted twice).
     pub fn pair_count(&self) -> usize {
         self.index.len()
@@ -114,6 +134,138 @@ pub fn build(pos: &[[f64; 2]], radius: f64) -> NeighborList {
             }
         }
     })
+}
+
+/// The neighbour list of particles of several sizes: the pairs (i, j) closer
+/// than (radius[c_i] + radius[c_j])/2, the mean of eq. 14-15, with c the size
+/// class of `class` (empty: one class, then this is `build`).
+///
+/// One cell grid per size class, its cells as large as that class's own radius
+/// (METHOD.md §4: "one grid per size"): a fine particle then scans the few coarse
+/// cells around it in the coarse grid and fine cells in its own, instead of the
+/// coarse-sized cells of a single grid, where it would test about (R_c/R_f)²
+/// times as many candidates as it has neighbours. The order of each list is
+/// fixed (class by class, then cell order), so it does not depend on threads.
+pub fn build_by_size(pos: &[[f64; 2]], class: &[u8], radius: &[f64]) -> NeighborList {
+    if class.is_empty() {
+        return build(pos, radius[0]);
+    }
+    let n = pos.len();
+    let max = radius.iter().copied().fold(0.0, f64::max);
+    let grids: Vec<Grid> = (0..radius.len())
+        .map(|c| {
+            let members: Vec<u32> = (0..n as u32)
+                .filter(|&i| class[i as usize] as usize == c)
+                .collect();
+            Grid::new(pos, members, radius[c])
+        })
+        .collect();
+    collect_lists(n, max, |i, out| {
+        let p = pos[i];
+        let ri = radius[class[i] as usize];
+        for (c, grid) in grids.iter().enumerate() {
+            let r = 0.5 * (ri + radius[c]);
+            grid.scan(pos, p, r, |j| {
+                if j as usize != i {
+                    out.push(j);
+                }
+            });
+        }
+    })
+}
+
+/// A cell grid over a subset of the particles, cells of side `cell`.
+struct Grid {
+    lo: [f64; 2],
+    cell: f64,
+    dims: [usize; 2],
+    cell_start: Vec<usize>,
+    sorted: Vec<u32>,
+}
+
+impl Grid {
+    fn new(pos: &[[f64; 2]], members: Vec<u32>, cell: f64) -> Self {
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for &i in &members {
+            for d in 0..2 {
+                lo[d] = lo[d].min(pos[i as usize][d]);
+                hi[d] = hi[d].max(pos[i as usize][d]);
+            }
+        }
+        let cell = cell.max(1e-12);
+        if members.is_empty() {
+            return Self {
+                lo: [0.0; 2],
+                cell,
+                dims: [1, 1],
+                cell_start: vec![0, 0],
+                sorted: Vec::new(),
+            };
+        }
+        let dims = [
+            ((hi[0] - lo[0]) / cell).floor() as usize + 1,
+            ((hi[1] - lo[1]) / cell).floor() as usize + 1,
+        ];
+        let mut g = Self {
+            lo,
+            cell,
+            dims,
+            cell_start: vec![0; dims[0] * dims[1] + 1],
+            sorted: vec![0; members.len()],
+        };
+        let cells: Vec<usize> = members
+            .iter()
+            .map(|&i| g.cell_index(pos[i as usize]))
+            .collect();
+        for &c in &cells {
+            g.cell_start[c + 1] += 1;
+        }
+        for c in 0..dims[0] * dims[1] {
+            g.cell_start[c + 1] += g.cell_start[c];
+        }
+        let mut fill = g.cell_start.clone();
+        for (&i, &c) in members.iter().zip(&cells) {
+            g.sorted[fill[c]] = i;
+            fill[c] += 1;
+        }
+        g
+    }
+
+    fn cell_coords(&self, p: [f64; 2]) -> [i64; 2] {
+        [
+            ((p[0] - self.lo[0]) / self.cell).floor() as i64,
+            ((p[1] - self.lo[1]) / self.cell).floor() as i64,
+        ]
+    }
+
+    fn cell_index(&self, p: [f64; 2]) -> usize {
+        let c = self.cell_coords(p);
+        let cx = c[0].clamp(0, self.dims[0] as i64 - 1) as usize;
+        let cy = c[1].clamp(0, self.dims[1] as i64 - 1) as usize;
+        cy * self.dims[0] + cx
+    }
+
+    /// Calls `found(j)` for every member closer than `radius` to `p`.
+    fn scan(&self, pos: &[[f64; 2]], p: [f64; 2], radius: f64, mut found: impl FnMut(u32)) {
+        let r2 = radius * radius;
+        let lo = self.cell_coords([p[0] - radius, p[1] - radius]);
+        let hi = self.cell_coords([p[0] + radius, p[1] + radius]);
+        let (nx, ny) = (self.dims[0] as i64, self.dims[1] as i64);
+        if hi[0] < 0 || hi[1] < 0 || lo[0] >= nx || lo[1] >= ny {
+            return;
+        }
+        let (x0, x1) = (lo[0].max(0) as usize, hi[0].min(nx - 1) as usize);
+        for y in lo[1].max(0) as usize..=hi[1].min(ny - 1) as usize {
+            let row = y * self.dims[0];
+            for &j in &self.sorted[self.cell_start[row + x0]..self.cell_start[row + x1 + 1]] {
+                let q = pos[j as usize];
+                let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+                if dx * dx + dy * dy < r2 {
+                    found(j);
+                }
+            }
+        }
+    }
 }
 
 /// Particles per parallel task of the list builders.
@@ -217,6 +369,41 @@ mod tests {
             b.sort_unstable();
             assert_eq!(a, b, "particle {i}");
         }
+    }
+
+    #[test]
+    fn lists_by_size_equal_brute_force_with_mean_radii() {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(5);
+        let radius = [0.05, 0.1, 0.2];
+        let n = 900;
+        let pos: Vec<[f64; 2]> = (0..n)
+            .map(|_| [rng.random_range(-0.5..1.5), rng.random_range(0.0..0.8)])
+            .collect();
+        let class: Vec<u8> = (0..n).map(|_| rng.random_range(0..3u8)).collect();
+        let list = build_by_size(&pos, &class, &radius);
+        let short_radius = [0.03, 0.06, 0.12];
+        let short = list.within_by_size(&pos, &class, &short_radius);
+        for (l, rad) in [(&list, radius), (&short, short_radius)] {
+            for i in 0..n {
+                let mut expected: Vec<u32> = (0..n)
+                    .filter(|&j| {
+                        let r = 0.5 * (rad[class[i] as usize] + rad[class[j] as usize]);
+                        j != i
+                            && (pos[i][0] - pos[j][0]).powi(2) + (pos[i][1] - pos[j][1]).powi(2)
+                                < r * r
+                    })
+                    .map(|j| j as u32)
+                    .collect();
+                let mut found = l.of(i).to_vec();
+                found.sort_unstable();
+                expected.sort_unstable();
+                assert_eq!(found, expected, "particle {i}");
+            }
+        }
+        // One class: exactly `build`.
+        let one = build_by_size(&pos, &[], &[0.1]);
+        let direct = build(&pos, 0.1);
+        assert_eq!(one.index, direct.index);
     }
 
     #[test]

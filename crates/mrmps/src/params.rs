@@ -55,6 +55,19 @@ pub enum GradientCorrection {
     Interior,
 }
 
+/// How particles of different sizes weight each other (resolution.rs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum PairWeighting {
+    /// Eq. 16 and 17 as the paper writes them; divergence, F and number density
+    /// unweighted.
+    Paper,
+    /// Each neighbour weighted by the area it stands for, on every operator
+    /// (METHOD.md §4 candidates; derivation in resolution.rs).
+    #[default]
+    Consistent,
+}
+
 /// Free-surface test.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
@@ -217,6 +230,8 @@ pub struct SolverParams {
     pub gamma_step: DensityTermStep,
     /// Pressure gradient form.
     pub gradient: GradientForm,
+    /// Weights between particles of different sizes (no effect with one size).
+    pub multires_weighting: PairWeighting,
     /// Correction of the gradient.
     pub gradient_correction: GradientCorrection,
     /// The correction is applied only where the smallest eigenvalue of M_i is at
@@ -263,6 +278,7 @@ impl Default for SolverParams {
             gamma: 0.01,
             gamma_step: DensityTermStep::Current,
             gradient: GradientForm::PMin,
+            multires_weighting: PairWeighting::Consistent,
             gradient_correction: GradientCorrection::Interior,
             correction_min_eigenvalue: 0.8,
             surface: SurfaceDetection::VectorAndDensity,

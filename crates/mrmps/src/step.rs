@@ -12,7 +12,6 @@
 use crate::error::SimError;
 use crate::neighbors::{self, NeighborList};
 use crate::operators::correction::{self, inverse_moment_matrices};
-use crate::operators::laplacian::LaplacianModel;
 use crate::operators::{divergence, laplacian_vector, number_density, pressure_gradient};
 use crate::params::{
     DensityTermStep, DummyPressure, GradientCorrection, LeavePolicy, Physics, SolverParams,
@@ -21,7 +20,7 @@ use crate::params::{
 use crate::particles::{Kind, Particles};
 use crate::pressure::assemble::PpeCoefficients;
 use crate::pressure::{assemble_ppe, solve_pcg_with, Preconditioning, SolveStats};
-use crate::reference::ReferenceValues;
+use crate::resolution::{Resolution, MAX_SIZES};
 use crate::stabilizers::{collide, pair_stabilizer_acceleration, shift_displacements, ShiftInputs};
 use crate::surface::{asymmetry, SurfaceTest};
 use std::time::Instant;
@@ -63,8 +62,8 @@ pub struct Simulation {
     pub solver: SolverParams,
     /// Time stepping.
     pub time_params: TimeParams,
-    /// Reference lattice values (one particle size).
-    pub reference: ReferenceValues,
+    /// The particle sizes, their reference lattice values and pair rules.
+    pub resolution: Resolution,
     /// Lower-left and upper-right corners of the domain fluid may not leave [m].
     pub domain: [[f64; 2]; 2],
     /// Simulated time [s].
@@ -90,20 +89,33 @@ impl Simulation {
         time_params: TimeParams,
         domain: [[f64; 2]; 2],
     ) -> Result<Self, SimError> {
-        let l = particles
+        if particles.is_empty() {
+            return Err(SimError::Setup("no particles".into()));
+        }
+        if let Some(bad) = particles
             .spacing
             .iter()
-            .copied()
-            .reduce(f64::min)
-            .ok_or_else(|| SimError::Setup("no particles".into()))?;
-        if particles.spacing.iter().any(|&s| (s - l).abs() > 1e-12 * l) {
-            return Err(SimError::Setup(
-                "particles of different sizes need the multi-resolution scheme, not available yet"
-                    .into(),
-            ));
+            .find(|s| !(s.is_finite() && **s > 0.0))
+        {
+            return Err(SimError::Setup(format!(
+                "particle spacing {bad}: must be a positive number"
+            )));
         }
-        let reference =
-            ReferenceValues::from_lattice(solver.kernel, l, solver.re_factor, solver.re_lap_factor);
+        let sizes = crate::resolution::distinct_spacings(&particles.spacing);
+        if sizes.len() > MAX_SIZES {
+            return Err(SimError::Setup(format!(
+                "{} particle sizes: at most {MAX_SIZES} are supported",
+                sizes.len()
+            )));
+        }
+        let resolution = Resolution::new(
+            solver.kernel,
+            &sizes,
+            solver.re_factor,
+            solver.re_lap_factor,
+            solver.multires_weighting,
+        );
+        let l = resolution.min_spacing();
         let g = physics.gravity[0].hypot(physics.gravity[1]);
         let fluid_y = particles
             .pos
@@ -123,7 +135,7 @@ impl Simulation {
             physics,
             solver,
             time_params,
-            reference,
+            resolution,
             domain,
             time: 0.0,
             step_count: 0,
@@ -132,32 +144,23 @@ impl Simulation {
             timers: PhaseTimes::default(),
             removed: 0,
         };
-        let list = neighbors::build(&sim.particles.pos, reference.re_lap);
+        let class = sim.resolution.classify(&sim.particles.spacing);
+        let radii: Vec<f64> = sim.resolution.sizes.iter().map(|s| s.re_lap).collect();
+        let list = neighbors::build_by_size(&sim.particles.pos, &class, &radii);
         sim.particles.number_density =
-            number_density(&sim.particles.pos, &list, solver.kernel, reference.re);
+            number_density(&sim.particles.pos, &list, &sim.resolution.bind(&class));
         Ok(sim)
     }
 
     /// Smallest particle spacing [m].
     pub fn min_spacing(&self) -> f64 {
-        self.reference.spacing
-    }
-
-    fn laplacian(&self) -> LaplacianModel {
-        LaplacianModel {
-            kernel: self.solver.kernel,
-            re_lap: self.reference.re_lap,
-            n0_lap: self.reference.n0_lap,
-            lambda0: self.reference.lambda0,
-        }
+        self.resolution.min_spacing()
     }
 
     fn surface_test(&self) -> SurfaceTest {
         SurfaceTest {
             method: self.solver.surface,
             alpha: self.solver.surface_alpha,
-            f0: self.reference.f0,
-            n0: self.reference.n0,
             beta_low: self.solver.surface_beta_low,
             beta_high: self.solver.surface_beta_high,
         }
@@ -174,24 +177,37 @@ impl Simulation {
     fn step_on_worker(&mut self) -> Result<StepReport, SimError> {
         let t0 = Instant::now();
         let dt = self.dt;
-        let r = self.reference;
+        let res = &self.resolution;
+        let class = res.classify(&self.particles.spacing);
+        let pairs = res.bind(&class);
         let (rho, nu, g) = (
             self.physics.density,
             self.physics.viscosity,
             self.physics.gravity,
         );
-        let k = self.solver.kernel;
-        let skin = 0.5 * r.spacing;
-        let list = neighbors::build(&self.particles.pos, r.re_lap + skin);
+        // Search radii per size class, each with a skin of half its spacing; a
+        // pair uses the mean of its two (eq. 14-15), so its skin is at least
+        // L_min/2.
+        let long_radius: Vec<f64> = res
+            .sizes
+            .iter()
+            .map(|r| r.re_lap + 0.5 * r.spacing)
+            .collect();
+        let list = neighbors::build_by_size(&self.particles.pos, &class, &long_radius);
         // The pairs within r_e (and the stabilisers' ranges) for every operator but
         // the Laplacian: about a third of the long list.
-        let short_radius =
-            r.re.max(self.solver.pair_stabilizer.cutoff * r.spacing)
-                .max(self.solver.collision.distance * r.spacing)
-                + skin;
+        let short_radius: Vec<f64> = res
+            .sizes
+            .iter()
+            .map(|r| {
+                r.re.max(self.solver.pair_stabilizer.cutoff * r.spacing)
+                    .max(self.solver.collision.distance * r.spacing)
+                    + 0.5 * r.spacing
+            })
+            .collect();
         let short_list;
-        let short = if short_radius < list.radius {
-            short_list = list.within(&self.particles.pos, short_radius);
+        let short = if short_radius.iter().zip(&long_radius).all(|(s, l)| s < l) {
+            short_list = list.within_by_size(&self.particles.pos, &class, &short_radius);
             &short_list
         } else {
             &list
@@ -202,9 +218,9 @@ impl Simulation {
         let p = &self.particles;
         let is_fluid = |i: usize| p.kind[i] == Kind::Fluid;
         // Number density at r^k for the γ term of eq. 11.
-        let n_k = number_density(&p.pos, short, k, r.re);
+        let n_k = number_density(&p.pos, short, &pairs);
         // Stage 1: explicit viscosity (eq. 8 on u) and gravity, u* and r*.
-        let lap_u = laplacian_vector(&p.pos, &p.vel, &list, &self.laplacian(), is_fluid);
+        let lap_u = laplacian_vector(&p.pos, &p.vel, &list, &pairs, is_fluid);
         let gmag = g[0].hypot(g[1]);
         let stab_at = |pos: &[[f64; 2]]| {
             pair_stabilizer_acceleration(
@@ -214,7 +230,7 @@ impl Simulation {
                 short,
                 &self.solver.pair_stabilizer,
                 gmag,
-                r.n0,
+                &pairs,
             )
         };
         let stage = self.solver.pair_stabilizer.stage;
@@ -249,13 +265,15 @@ impl Simulation {
         let t_stage2 = Instant::now();
         self.timers.other += (t_stage2 - t1).as_secs_f64();
         // Stage 2: number density and free surface at r*, then the PPE (eq. 11).
-        let n_star = number_density(&pos_star, short, k, r.re);
-        let f_star = asymmetry(&pos_star, short, k, r.re, r.n0);
+        let n_star = number_density(&pos_star, short, &pairs);
+        let f_star = asymmetry(&pos_star, short, &pairs);
         let test = self.surface_test();
         let free_surface: Vec<bool> = (0..p.len())
-            .map(|i| p.kind[i] != Kind::Dummy && test.is_surface(n_star[i], f_star[i]))
+            .map(|i| {
+                p.kind[i] != Kind::Dummy && test.is_surface(n_star[i], f_star[i], pairs.own(i))
+            })
             .collect();
-        let div = divergence(&pos_star, &vel_star, short, k, r.re, r.n0, |i| {
+        let div = divergence(&pos_star, &vel_star, short, &pairs, |i| {
             p.kind[i] != Kind::Dummy
         });
         let gamma = self.solver.gamma;
@@ -265,12 +283,13 @@ impl Simulation {
         };
         let source: Vec<f64> = (0..p.len())
             .map(|i| {
+                let n0 = pairs.own(i).n0;
                 (1.0 - gamma) * rho / dt * div[i]
-                    - gamma * rho / (dt_density * dt_density) * (n_k[i] - r.n0) / r.n0
+                    - gamma * rho / (dt_density * dt_density) * (n_k[i] - n0) / n0
             })
             .collect();
         let coefficients = PpeCoefficients {
-            laplacian: self.laplacian(),
+            pairs,
             compressibility_diagonal: rho * self.solver.compressibility / (dt * dt),
         };
         let system = assemble_ppe(
@@ -339,9 +358,7 @@ impl Simulation {
             &pos_star,
             &pressure,
             short,
-            k,
-            r.re,
-            r.n0,
+            &pairs,
             self.solver.gradient,
             is_fluid,
             include,
@@ -350,9 +367,7 @@ impl Simulation {
             let inv = inverse_moment_matrices(
                 &pos_star,
                 short,
-                k,
-                r.re,
-                r.n0,
+                &pairs,
                 self.solver.correction_min_eigenvalue,
                 |i| is_fluid(i) && !free_surface[i],
                 include,
@@ -387,9 +402,7 @@ impl Simulation {
                     free_surface: &free_surface,
                 },
                 short,
-                k,
-                r.re,
-                r.n0,
+                &pairs,
                 dt,
                 &self.solver.shifting,
             );

@@ -2,65 +2,61 @@
 //! F_i = (d/n⁰) Σ (r_i − r_j) W(r_ij) / |r_i − r_j|, optionally with the
 //! number-density pre-test of eq. 12.
 
-use crate::kernel::KernelKind;
 use crate::neighbors::NeighborList;
 use crate::operators::{offset, DIM};
 use crate::params::SurfaceDetection;
+use crate::reference::ReferenceValues;
+use crate::resolution::Pairs;
 use rayon::prelude::*;
 
-/// Thresholds of the test, in units of the reference lattice.
+/// Thresholds of the test, in units of the particle's own reference lattice.
 #[derive(Debug, Clone, Copy)]
 pub struct SurfaceTest {
     /// Which test.
     pub method: SurfaceDetection,
     /// Surface when |F| > `alpha`·|F|⁰.
     pub alpha: f64,
-    /// |F|⁰ of the reference lattice.
-    pub f0: f64,
-    /// n⁰ of the reference lattice.
-    pub n0: f64,
     /// n < `beta_low`·n⁰: surface.
     pub beta_low: f64,
     /// n > `beta_high`·n⁰: interior.
     pub beta_high: f64,
 }
 
-/// |F_i| of eq. 13 at radius `re` for every particle (all kinds as neighbours).
-pub fn asymmetry(
-    pos: &[[f64; 2]],
-    list: &NeighborList,
-    kernel: KernelKind,
-    re: f64,
-    n0: f64,
-) -> Vec<f64> {
+/// |F_i| of eq. 13 at the pair radius for every particle (all kinds as
+/// neighbours), each neighbour with the pair's divergence weight.
+pub fn asymmetry(pos: &[[f64; 2]], list: &NeighborList, pairs: &Pairs) -> Vec<f64> {
+    let kernel = pairs.kernel();
     (0..pos.len())
         .into_par_iter()
         .map(|i| {
             let mut f = [0.0; 2];
             for &j in list.of(i) {
-                let (d, r) = offset(pos, i, j as usize);
-                if r >= re || r == 0.0 {
+                let j = j as usize;
+                let (d, r) = offset(pos, i, j);
+                let c = pairs.pair(i, j);
+                if r >= c.re || r == 0.0 {
                     continue;
                 }
-                let w = kernel.weight(r, re) / r;
+                let w = c.divergence * kernel.weight(r, c.re) / r;
                 f[0] -= d[0] * w;
                 f[1] -= d[1] * w;
             }
-            DIM / n0 * f[0].hypot(f[1])
+            DIM / pairs.own(i).n0 * f[0].hypot(f[1])
         })
         .collect()
 }
 
 impl SurfaceTest {
-    /// Is a particle with number density `n` and asymmetry `f` on the free surface?
-    pub fn is_surface(&self, n: f64, f: f64) -> bool {
-        let by_vector = f > self.alpha * self.f0;
+    /// Is a particle with number density `n` and asymmetry `f` on the free
+    /// surface? `own` holds n⁰ and |F|⁰ of its size.
+    pub fn is_surface(&self, n: f64, f: f64, own: &ReferenceValues) -> bool {
+        let by_vector = f > self.alpha * own.f0;
         match self.method {
             SurfaceDetection::Vector => by_vector,
             SurfaceDetection::VectorAndDensity => {
-                if n < self.beta_low * self.n0 {
+                if n < self.beta_low * own.n0 {
                     true
-                } else if n > self.beta_high * self.n0 {
+                } else if n > self.beta_high * own.n0 {
                     false
                 } else {
                     by_vector
@@ -73,8 +69,10 @@ impl SurfaceTest {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kernel::KernelKind;
     use crate::operators::{lattice, number_density};
     use crate::reference::ReferenceValues;
+    use crate::resolution::Resolution;
 
     #[test]
     fn flags_exactly_the_top_rows_of_a_block() {
@@ -82,14 +80,12 @@ mod tests {
         let k = KernelKind::Zhang2012;
         let r = ReferenceValues::from_lattice(k, l, 2.1, 4.0);
         let (pos, list) = lattice::square(12, l, r.re_lap);
-        let n = number_density(&pos, &list, k, r.re);
-        let f = asymmetry(&pos, &list, k, r.re, r.n0);
+        let n = number_density(&pos, &list, &Resolution::uniform(k, r).bind(&[]));
+        let f = asymmetry(&pos, &list, &Resolution::uniform(k, r).bind(&[]));
         for method in [SurfaceDetection::Vector, SurfaceDetection::VectorAndDensity] {
             let t = SurfaceTest {
                 method,
                 alpha: 0.9,
-                f0: r.f0,
-                n0: r.n0,
                 beta_low: 0.8,
                 beta_high: 0.97,
             };
@@ -97,10 +93,10 @@ mod tests {
                 let edge = q[0] < 0.5 * l || q[1] < 0.5 * l || q[0] > 10.5 * l || q[1] > 10.5 * l;
                 let deep = q[0] > 2.5 * l && q[1] > 2.5 * l && q[0] < 8.5 * l && q[1] < 8.5 * l;
                 if edge {
-                    assert!(t.is_surface(n[i], f[i]), "{method:?} edge {q:?}");
+                    assert!(t.is_surface(n[i], f[i], &r), "{method:?} edge {q:?}");
                 }
                 if deep {
-                    assert!(!t.is_surface(n[i], f[i]), "{method:?} interior {q:?}");
+                    assert!(!t.is_surface(n[i], f[i], &r), "{method:?} interior {q:?}");
                 }
             }
         }

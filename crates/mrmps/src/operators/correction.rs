@@ -8,8 +8,8 @@
 //! feeds growing shear waves).
 
 use super::{offset, DIM};
-use crate::kernel::KernelKind;
 use crate::neighbors::NeighborList;
+use crate::resolution::Pairs;
 use rayon::prelude::*;
 
 /// A 2×2 matrix, row-major.
@@ -27,27 +27,28 @@ pub const IDENTITY: Mat2 = [[1.0, 0.0], [0.0, 1.0]];
 pub fn inverse_moment_matrices(
     pos: &[[f64; 2]],
     list: &NeighborList,
-    kernel: KernelKind,
-    re: f64,
-    n0: f64,
+    pairs: &Pairs,
     min_eigenvalue: f64,
     want: impl Fn(usize) -> bool + Sync,
     include: impl Fn(usize) -> bool + Sync,
 ) -> Vec<Mat2> {
+    let kernel = pairs.kernel();
     (0..pos.len())
         .into_par_iter()
         .map(|i| {
             if !want(i) {
                 return IDENTITY;
             }
+            let n0 = pairs.own(i).n0;
             let mut m = [[0.0; 2]; 2];
             for &j in list.of(i) {
                 let j = j as usize;
                 let (d, r) = offset(pos, i, j);
-                if !include(j) || r >= re || r == 0.0 {
+                let c = pairs.pair(i, j);
+                if !include(j) || r >= c.re || r == 0.0 {
                     continue;
                 }
-                let w = DIM / n0 * kernel.weight(r, re) / (r * r);
+                let w = DIM / n0 * c.gradient * kernel.weight(r, c.re) / (r * r);
                 m[0][0] += w * d[0] * d[0];
                 m[0][1] += w * d[0] * d[1];
                 m[1][1] += w * d[1] * d[1];
@@ -79,10 +80,12 @@ pub fn apply(m: &Mat2, x: [f64; 2]) -> [f64; 2] {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kernel::KernelKind;
     use crate::neighbors;
     use crate::operators::pressure_gradient;
     use crate::params::GradientForm;
     use crate::reference::ReferenceValues;
+    use crate::resolution::Resolution;
 
     /// A lattice with every particle displaced at random by up to 0.2 L.
     fn jittered(n: usize, l: f64, radius: f64) -> (Vec<[f64; 2]>, NeighborList) {
@@ -109,7 +112,14 @@ mod tests {
         let k = KernelKind::Zhang2012;
         let r = ReferenceValues::from_lattice(k, l, 2.1, 4.0);
         let (pos, list) = crate::operators::lattice::square(12, l, r.re);
-        let inv = inverse_moment_matrices(&pos, &list, k, r.re, r.n0, 0.5, |_| true, |_| true);
+        let inv = inverse_moment_matrices(
+            &pos,
+            &list,
+            &Resolution::uniform(k, r).bind(&[]),
+            0.5,
+            |_| true,
+            |_| true,
+        );
         for i in crate::operators::lattice::interior(12, l, 2.5 * l) {
             for a in 0..2 {
                 for b in 0..2 {
@@ -143,14 +153,19 @@ mod tests {
             &pos,
             &p,
             &list,
-            k,
-            r.re,
-            r.n0,
+            &Resolution::uniform(k, r).bind(&[]),
             GradientForm::Difference,
             |_| true,
             |_| true,
         );
-        let inv = inverse_moment_matrices(&pos, &list, k, r.re, r.n0, 0.5, |_| true, |_| true);
+        let inv = inverse_moment_matrices(
+            &pos,
+            &list,
+            &Resolution::uniform(k, r).bind(&[]),
+            0.5,
+            |_| true,
+            |_| true,
+        );
         let mut worst_raw: f64 = 0.0;
         for i in (0..pos.len()).filter(|&i| inner(i)) {
             let c = apply(&inv[i], g[i]);

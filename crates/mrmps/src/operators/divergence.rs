@@ -2,8 +2,8 @@
 //! ⟨∇·v⟩_i = (d/n⁰) Σ (v_j − v_i)·(r_j − r_i) W(r_ij) / |r_j − r_i|².
 
 use super::{offset, DIM};
-use crate::kernel::KernelKind;
 use crate::neighbors::NeighborList;
+use crate::resolution::Pairs;
 use rayon::prelude::*;
 
 /// Divergence of `vel` at every particle for which `want(i)` holds (0 elsewhere).
@@ -11,11 +11,10 @@ pub fn divergence(
     pos: &[[f64; 2]],
     vel: &[[f64; 2]],
     list: &NeighborList,
-    kernel: KernelKind,
-    re: f64,
-    n0: f64,
+    pairs: &Pairs,
     want: impl Fn(usize) -> bool + Sync,
 ) -> Vec<f64> {
+    let kernel = pairs.kernel();
     (0..pos.len())
         .into_par_iter()
         .map(|i| {
@@ -26,13 +25,15 @@ pub fn divergence(
             for &j in list.of(i) {
                 let j = j as usize;
                 let (d, r) = offset(pos, i, j);
-                if r >= re || r == 0.0 {
+                let c = pairs.pair(i, j);
+                if r >= c.re || r == 0.0 {
                     continue;
                 }
                 let dv = [vel[j][0] - vel[i][0], vel[j][1] - vel[i][1]];
-                s += (dv[0] * d[0] + dv[1] * d[1]) / (r * r) * kernel.weight(r, re);
+                s +=
+                    c.divergence * (dv[0] * d[0] + dv[1] * d[1]) / (r * r) * kernel.weight(r, c.re);
             }
-            DIM / n0 * s
+            DIM / pairs.own(i).n0 * s
         })
         .collect()
 }
@@ -40,8 +41,10 @@ pub fn divergence(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kernel::KernelKind;
     use crate::operators::lattice;
     use crate::reference::ReferenceValues;
+    use crate::resolution::Resolution;
 
     #[test]
     fn divergence_of_a_linear_field_is_exact_inside_a_lattice() {
@@ -54,7 +57,13 @@ mod tests {
             .iter()
             .map(|p| [2.0 * p[0] + p[1], 3.0 * p[1] - p[0]])
             .collect();
-        let div = divergence(&pos, &vel, &list, k, r.re, r.n0, |_| true);
+        let div = divergence(
+            &pos,
+            &vel,
+            &list,
+            &Resolution::uniform(k, r).bind(&[]),
+            |_| true,
+        );
         for i in lattice::interior(16, l, r.re) {
             assert!((div[i] - 5.0).abs() < 1e-10, "{}", div[i]);
         }

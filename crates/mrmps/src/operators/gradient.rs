@@ -4,9 +4,9 @@
 //! - P_min:                (d/n⁰) Σ (P_j − P̂_i)(r_j − r_i) W / |r_j − r_i|², P̂_i = min(P_i, P_j).
 
 use super::{offset, DIM};
-use crate::kernel::KernelKind;
 use crate::neighbors::NeighborList;
 use crate::params::GradientForm;
+use crate::resolution::Pairs;
 use rayon::prelude::*;
 
 /// Pressure gradient at every particle with `want(i)`; neighbours with
@@ -16,13 +16,12 @@ pub fn pressure_gradient(
     pos: &[[f64; 2]],
     p: &[f64],
     list: &NeighborList,
-    kernel: KernelKind,
-    re: f64,
-    n0: f64,
+    pairs: &Pairs,
     form: GradientForm,
     want: impl Fn(usize) -> bool + Sync,
     include: impl Fn(usize) -> bool + Sync,
 ) -> Vec<[f64; 2]> {
+    let kernel = pairs.kernel();
     (0..pos.len())
         .into_par_iter()
         .map(|i| {
@@ -32,7 +31,7 @@ pub fn pressure_gradient(
             }
             let in_range = |j: usize| {
                 let r = offset(pos, i, j).1;
-                include(j) && r < re && r > 0.0
+                include(j) && r < pairs.pair(i, j).re && r > 0.0
             };
             let reference = match form {
                 GradientForm::Conservative => -p[i],
@@ -47,13 +46,16 @@ pub fn pressure_gradient(
             for &j in list.of(i) {
                 let j = j as usize;
                 let (d, r) = offset(pos, i, j);
-                if !include(j) || r >= re || r == 0.0 {
+                let pc = pairs.pair(i, j);
+                if !include(j) || r >= pc.re || r == 0.0 {
                     continue;
                 }
-                let c = (p[j] - reference) / (r * r) * kernel.weight(r, re);
+                // Eq. 16: the pair term of eq. 6 times the pair's gradient weight.
+                let c = pc.gradient * (p[j] - reference) / (r * r) * kernel.weight(r, pc.re);
                 g[0] += c * d[0];
                 g[1] += c * d[1];
             }
+            let n0 = pairs.own(i).n0;
             [DIM / n0 * g[0], DIM / n0 * g[1]]
         })
         .collect()
@@ -62,8 +64,10 @@ pub fn pressure_gradient(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kernel::KernelKind;
     use crate::operators::lattice;
     use crate::reference::ReferenceValues;
+    use crate::resolution::Resolution;
 
     #[test]
     fn gradient_of_a_linear_field_inside_a_lattice() {
@@ -81,7 +85,15 @@ mod tests {
             GradientForm::Difference,
             GradientForm::PMin,
         ] {
-            let g = pressure_gradient(&pos, &p, &list, k, r.re, r.n0, form, |_| true, |_| true);
+            let g = pressure_gradient(
+                &pos,
+                &p,
+                &list,
+                &Resolution::uniform(k, r).bind(&[]),
+                form,
+                |_| true,
+                |_| true,
+            );
             for i in lattice::interior(16, l, r.re) {
                 assert!((g[i][0] - 3.0).abs() < 1e-9, "{form:?} {:?}", g[i]);
                 assert!((g[i][1] + 7.0).abs() < 1e-9, "{form:?} {:?}", g[i]);
@@ -108,9 +120,7 @@ mod tests {
             &pos,
             &p,
             &list,
-            k,
-            r.re,
-            r.n0,
+            &Resolution::uniform(k, r).bind(&[]),
             GradientForm::Conservative,
             |_| true,
             |_| true,

@@ -1,38 +1,18 @@
 //! Laplacian model, eq. 8 with λ of eq. 9:
-//! ⟨∇²φ⟩_i = (2d / (n⁰ λ)) Σ (φ_j − φ_i) W(r_ij), at the Laplacian radius.
+//! ⟨∇²φ⟩_i = (2d / (n⁰ λ)) Σ (φ_j − φ_i) W(r_ij), at the Laplacian radius;
+//! between sizes the pair coefficient of eq. 17 (resolution.rs).
 
-use super::{offset, DIM};
-use crate::kernel::KernelKind;
+use super::offset;
 use crate::neighbors::NeighborList;
+use crate::resolution::Pairs;
 use rayon::prelude::*;
-
-/// What eq. 8 needs: the kernel, the Laplacian radius, n⁰ and λ⁰ at that radius.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LaplacianModel {
-    /// Weight function.
-    pub kernel: KernelKind,
-    /// Laplacian radius r_e,lap [m].
-    pub re_lap: f64,
-    /// n⁰ at the Laplacian radius.
-    pub n0_lap: f64,
-    /// λ⁰ of eq. 9 [m²].
-    pub lambda0: f64,
-}
-
-impl LaplacianModel {
-    /// The coefficient 2d/(n⁰λ)·W(r) of one pair in eq. 8, 0 outside `re_lap`.
-    #[inline]
-    pub fn pair_coefficient(&self, r: f64) -> f64 {
-        2.0 * DIM / (self.n0_lap * self.lambda0) * self.kernel.weight(r, self.re_lap)
-    }
-}
 
 /// Laplacian of a scalar field for particles with `want(i)`.
 pub fn laplacian_scalar(
     pos: &[[f64; 2]],
     phi: &[f64],
     list: &NeighborList,
-    m: &LaplacianModel,
+    pairs: &Pairs,
     want: impl Fn(usize) -> bool + Sync,
 ) -> Vec<f64> {
     (0..pos.len())
@@ -46,7 +26,7 @@ pub fn laplacian_scalar(
                 .map(|&j| {
                     let j = j as usize;
                     let r = offset(pos, i, j).1;
-                    m.pair_coefficient(r) * (phi[j] - phi[i])
+                    pairs.laplacian_coefficient(i, j, r) * (phi[j] - phi[i])
                 })
                 .sum()
         })
@@ -58,7 +38,7 @@ pub fn laplacian_vector(
     pos: &[[f64; 2]],
     v: &[[f64; 2]],
     list: &NeighborList,
-    m: &LaplacianModel,
+    pairs: &Pairs,
     want: impl Fn(usize) -> bool + Sync,
 ) -> Vec<[f64; 2]> {
     (0..pos.len())
@@ -71,7 +51,7 @@ pub fn laplacian_vector(
             for &j in list.of(i) {
                 let j = j as usize;
                 let r = offset(pos, i, j).1;
-                let c = m.pair_coefficient(r);
+                let c = pairs.laplacian_coefficient(i, j, r);
                 s[0] += c * (v[j][0] - v[i][0]);
                 s[1] += c * (v[j][1] - v[i][1]);
             }
@@ -83,17 +63,10 @@ pub fn laplacian_vector(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kernel::KernelKind;
     use crate::operators::lattice;
     use crate::reference::ReferenceValues;
-
-    fn model(kernel: KernelKind, r: &ReferenceValues) -> LaplacianModel {
-        LaplacianModel {
-            kernel,
-            re_lap: r.re_lap,
-            n0_lap: r.n0_lap,
-            lambda0: r.lambda0,
-        }
-    }
+    use crate::resolution::Resolution;
 
     #[test]
     fn laplacian_of_a_quadratic_field_inside_a_lattice() {
@@ -106,7 +79,13 @@ mod tests {
                 .iter()
                 .map(|p| p[0] * p[0] + 2.0 * p[1] * p[1] + p[0] * p[1] + p[0])
                 .collect();
-            let lap = laplacian_scalar(&pos, &phi, &list, &model(k, &r), |_| true);
+            let lap = laplacian_scalar(
+                &pos,
+                &phi,
+                &list,
+                &Resolution::uniform(k, r).bind(&[]),
+                |_| true,
+            );
             let inner = lattice::interior(24, l, r.re_lap);
             assert!(!inner.is_empty());
             for i in inner {
@@ -123,8 +102,20 @@ mod tests {
         let (pos, list) = lattice::square(12, l, r.re_lap);
         let v: Vec<[f64; 2]> = pos.iter().map(|p| [p[0].sin(), p[1] * p[0]]).collect();
         let vx: Vec<f64> = v.iter().map(|a| a[0]).collect();
-        let lv = laplacian_vector(&pos, &v, &list, &model(k, &r), |_| true);
-        let lx = laplacian_scalar(&pos, &vx, &list, &model(k, &r), |_| true);
+        let lv = laplacian_vector(
+            &pos,
+            &v,
+            &list,
+            &Resolution::uniform(k, r).bind(&[]),
+            |_| true,
+        );
+        let lx = laplacian_scalar(
+            &pos,
+            &vx,
+            &list,
+            &Resolution::uniform(k, r).bind(&[]),
+            |_| true,
+        );
         for i in 0..pos.len() {
             assert!((lv[i][0] - lx[i]).abs() < 1e-12);
         }

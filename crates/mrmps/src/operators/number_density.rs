@@ -1,23 +1,24 @@
 //! Particle number density n_i = Σ_{j≠i} W(|r_j − r_i|).
 
 use super::offset;
-use crate::kernel::KernelKind;
 use crate::neighbors::NeighborList;
+use crate::resolution::Pairs;
 use rayon::prelude::*;
 
-/// Number density of every particle at radius `re` (all kinds count).
-pub fn number_density(
-    pos: &[[f64; 2]],
-    list: &NeighborList,
-    kernel: KernelKind,
-    re: f64,
-) -> Vec<f64> {
+/// Number density of every particle at the pair radius r_e,ij (all kinds count);
+/// between sizes each neighbour carries the pair's `density` weight (resolution.rs).
+pub fn number_density(pos: &[[f64; 2]], list: &NeighborList, pairs: &Pairs) -> Vec<f64> {
+    let kernel = pairs.kernel();
     (0..pos.len())
         .into_par_iter()
         .map(|i| {
             list.of(i)
                 .iter()
-                .map(|&j| kernel.weight(offset(pos, i, j as usize).1, re))
+                .map(|&j| {
+                    let j = j as usize;
+                    let c = pairs.pair(i, j);
+                    c.density * kernel.weight(offset(pos, i, j).1, c.re)
+                })
                 .sum()
         })
         .collect()
@@ -26,15 +27,21 @@ pub fn number_density(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kernel::KernelKind;
     use crate::operators::lattice;
     use crate::reference::ReferenceValues;
+    use crate::resolution::Resolution;
 
     #[test]
     fn equals_n0_inside_a_lattice() {
         let l = 0.1;
         let r = ReferenceValues::from_lattice(KernelKind::Zhang2012, l, 2.1, 4.0);
         let (pos, list) = lattice::square(15, l, r.re_lap);
-        let n = number_density(&pos, &list, KernelKind::Zhang2012, r.re);
+        let n = number_density(
+            &pos,
+            &list,
+            &Resolution::uniform(KernelKind::Zhang2012, r).bind(&[]),
+        );
         for i in lattice::interior(15, l, r.re) {
             assert!((n[i] - r.n0).abs() < 1e-12);
         }

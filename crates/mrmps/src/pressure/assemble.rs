@@ -6,11 +6,16 @@
 //! where surface particles carry P_j = 0 (Dirichlet) and dummy particles are
 //! left out (zero normal gradient behind the wall layer). Multiplied by −1 the
 //! matrix is symmetric positive definite, so CG applies.
+//!
+//! Between particle sizes a_ij (eq. 17) is not symmetric; row i is multiplied by
+//! the row scale s_i of its size (resolution.rs), which makes it symmetric to the
+//! last bit (METHOD.md §4). The solution is that of the unscaled system. With one
+//! size s = 1.
 
 use crate::neighbors::NeighborList;
-use crate::operators::laplacian::LaplacianModel;
 use crate::operators::offset;
 use crate::particles::Kind;
+use crate::resolution::Pairs;
 use rayon::prelude::*;
 
 use super::csr::CsrMatrix;
@@ -30,9 +35,9 @@ pub struct PpeSystem {
 
 /// Inputs of the assembly that describe the discretisation.
 #[derive(Debug, Clone, Copy)]
-pub struct PpeCoefficients {
-    /// The Laplacian of eq. 8.
-    pub laplacian: LaplacianModel,
+pub struct PpeCoefficients<'a> {
+    /// The pair rules: Laplacian of eq. 8 and 17, radii, row scales.
+    pub pairs: Pairs<'a>,
     /// ρκ/Δt² of quasi-compressibility [1/m²·…], 0 when off.
     pub compressibility_diagonal: f64,
 }
@@ -61,10 +66,11 @@ pub fn assemble_ppe(
     // Rows straight into CSR in two passes (count, then fill each block of rows
     // in parallel into its own part of the arrays), so the matrix is never held
     // twice. Each row holds its diagonal first, then its neighbours in list order.
-    let r2 = c.laplacian.re_lap * c.laplacian.re_lap;
+    let pairs = &c.pairs;
     let couples = |i: usize, j: usize| {
         let d = [pos[j][0] - pos[i][0], pos[j][1] - pos[i][1]];
-        kind[j] != Kind::Dummy && d[0] * d[0] + d[1] * d[1] < r2
+        let re = pairs.pair(i, j).re_lap;
+        kind[j] != Kind::Dummy && d[0] * d[0] + d[1] * d[1] < re * re
     };
     let lengths: Vec<usize> = particle_of
         .par_iter()
@@ -103,13 +109,13 @@ pub fn assemble_ppe(
             let diag_at = k;
             col[k] = unknown_of[i];
             k += 1;
-            let mut diag = c.compressibility_diagonal;
+            let mut diag = pairs.row_scale(i) * c.compressibility_diagonal;
             for &j in list.of(i) {
                 let j = j as usize;
                 if !couples(i, j) {
                     continue;
                 }
-                let a = c.laplacian.pair_coefficient(offset(pos, i, j).1);
+                let a = pairs.ppe_coefficient(i, j, offset(pos, i, j).1);
                 diag += a;
                 let u = unknown_of[j];
                 if u != u32::MAX {
@@ -127,7 +133,10 @@ pub fn assemble_ppe(
         col,
         val,
     };
-    let rhs = particle_of.iter().map(|&i| -source[i as usize]).collect();
+    let rhs = particle_of
+        .iter()
+        .map(|&i| -pairs.row_scale(i as usize) * source[i as usize])
+        .collect();
     PpeSystem {
         matrix,
         rhs,
@@ -146,6 +155,7 @@ mod tests {
     use crate::particles::Particles;
     use crate::pressure::cg::solve_pcg;
     use crate::reference::ReferenceValues;
+    use crate::resolution::Resolution;
 
     fn small_tank() -> (Particles, NeighborList, ReferenceValues) {
         let l = 0.1;
@@ -172,14 +182,9 @@ mod tests {
         (p, list, r)
     }
 
-    fn coefficients(r: &ReferenceValues) -> PpeCoefficients {
+    fn coefficients(res: &Resolution) -> PpeCoefficients<'_> {
         PpeCoefficients {
-            laplacian: LaplacianModel {
-                kernel: KernelKind::Zhang2012,
-                re_lap: r.re_lap,
-                n0_lap: r.n0_lap,
-                lambda0: r.lambda0,
-            },
+            pairs: res.bind(&[]),
             compressibility_diagonal: 0.0,
         }
     }
@@ -222,7 +227,14 @@ mod tests {
         let source: Vec<f64> = (0..p.len())
             .map(|i| ((i * 37 % 17) as f64 - 8.0) * 1e3)
             .collect();
-        let sys = assemble_ppe(&p.pos, &p.kind, &surface, &list, &source, &coefficients(&r));
+        let sys = assemble_ppe(
+            &p.pos,
+            &p.kind,
+            &surface,
+            &list,
+            &source,
+            &coefficients(&Resolution::uniform(KernelKind::Zhang2012, r)),
+        );
         assert!(sys.matrix.n() > 30);
         // Every row holds its diagonal first and no column twice.
         for i in 0..sys.matrix.n() {
@@ -260,7 +272,14 @@ mod tests {
         let (p, list, r) = small_tank();
         let surface: Vec<bool> = p.pos.iter().map(|q| q[1] > 0.4).collect();
         let source = vec![0.0; p.len()];
-        let sys = assemble_ppe(&p.pos, &p.kind, &surface, &list, &source, &coefficients(&r));
+        let sys = assemble_ppe(
+            &p.pos,
+            &p.kind,
+            &surface,
+            &list,
+            &source,
+            &coefficients(&Resolution::uniform(KernelKind::Zhang2012, r)),
+        );
         for i in 0..p.len() {
             let has = sys.unknown_of[i] != u32::MAX;
             assert_eq!(has, p.kind[i] != Kind::Dummy && !surface[i]);

@@ -12,7 +12,8 @@
 //! - every pair of the lattice is a spring of positive stiffness, and the
 //!   lattice's dynamical matrix is positive for every wave vector.
 //!
-//! a_i = c_s |g| (d/n⁰) Σ_j φ(r_ij / L_ij) (r_i − r_j)/|r_i − r_j|, L_ij = (L_i + L_j)/2,
+//! a_i = c_s |g| (d/n⁰) Σ_j φ(r_ij / L_ij) (r_i − r_j)/|r_i − r_j|, L_ij = (L_i + L_j)/2
+//! (between sizes each term also carries the pair's gradient weight, resolution.rs),
 //! φ(q) = (1 − q)(q_a − q)(√2 − q)(q_c − q)² / [(q_a − 1)(√2 − 1)(q_c − 1)²] for q < q_c,
 //! with q_a = (1 + √2)/2, normalised so that −φ'(1) = 1.
 
@@ -20,6 +21,7 @@ use crate::neighbors::NeighborList;
 use crate::operators::{offset, DIM};
 use crate::params::PairStabilizer;
 use crate::particles::Kind;
+use crate::resolution::Pairs;
 use rayon::prelude::*;
 
 /// Shape φ(q) of the pair force (positive: repulsive).
@@ -44,9 +46,8 @@ pub fn pair_stabilizer_acceleration(
     list: &NeighborList,
     s: &PairStabilizer,
     gravity: f64,
-    n0: f64,
+    pairs: &Pairs,
 ) -> Vec<[f64; 2]> {
-    let scale = s.strength * gravity * DIM / n0;
     (0..pos.len())
         .into_par_iter()
         .map(|i| {
@@ -54,6 +55,7 @@ pub fn pair_stabilizer_acceleration(
             if kind[i] != Kind::Fluid || s.strength == 0.0 {
                 return a;
             }
+            let scale = s.strength * gravity * DIM / pairs.own(i).n0;
             for &j in list.of(i) {
                 let j = j as usize;
                 let (d, r) = offset(pos, i, j);
@@ -62,6 +64,8 @@ pub fn pair_stabilizer_acceleration(
                 if phi == 0.0 || r == 0.0 {
                     continue;
                 }
+                // Between sizes, the gradient weight keeps m_i a_ij = −m_j a_ji.
+                let phi = pairs.pair(i, j).gradient * phi;
                 a[0] -= scale * phi * d[0] / r;
                 a[1] -= scale * phi * d[1] / r;
             }
@@ -73,7 +77,16 @@ pub fn pair_stabilizer_acceleration(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kernel::KernelKind;
     use crate::operators::lattice;
+    use crate::reference::ReferenceValues;
+    use crate::resolution::{Pairs, Resolution};
+
+    /// One size of spacing `l` (leaked: a test helper that must outlive its call).
+    fn pairs(l: f64) -> Pairs<'static> {
+        let r = ReferenceValues::from_lattice(KernelKind::Zhang2012, l, 2.1, 4.0);
+        Box::leak(Box::new(Resolution::uniform(KernelKind::Zhang2012, r))).bind(&[])
+    }
 
     #[test]
     fn vanishes_on_a_lattice_and_restores_a_displaced_particle() {
@@ -88,12 +101,12 @@ mod tests {
             ..PairStabilizer::default()
         };
         let centre = 4 * 9 + 4;
-        let a = pair_stabilizer_acceleration(&pos, &kind, &spacing, &list, &s, 9.81, 5.0);
+        let a = pair_stabilizer_acceleration(&pos, &kind, &spacing, &list, &s, 9.81, &pairs(l));
         assert!(a[centre][0].abs() < 1e-12 && a[centre][1].abs() < 1e-12);
         // Displace the centre particle: the force pushes it back.
         pos[centre][0] += 0.1 * l;
         pos[centre][1] -= 0.05 * l;
-        let a = pair_stabilizer_acceleration(&pos, &kind, &spacing, &list, &s, 9.81, 5.0);
+        let a = pair_stabilizer_acceleration(&pos, &kind, &spacing, &list, &s, 9.81, &pairs(l));
         assert!(a[centre][0] < 0.0 && a[centre][1] > 0.0, "{:?}", a[centre]);
     }
 
@@ -125,7 +138,7 @@ mod tests {
             &list,
             &s,
             9.81,
-            5.0,
+            &pairs(l),
         );
         for v in a {
             assert!(v[0].abs() < 1e-12 && v[1].abs() < 1e-12, "{v:?}");
@@ -135,14 +148,22 @@ mod tests {
     #[test]
     fn pair_forces_cancel_in_sum() {
         let pos = vec![[0.0, 0.0], [0.07, 0.02], [0.15, -0.03]];
+        let l = 0.1;
         let list = crate::neighbors::build(&pos, 0.5);
         let s = PairStabilizer {
             strength: 2.0,
             cutoff: 1.8,
             ..PairStabilizer::default()
         };
-        let a =
-            pair_stabilizer_acceleration(&pos, &[Kind::Fluid; 3], &[0.1; 3], &list, &s, 9.81, 5.0);
+        let a = pair_stabilizer_acceleration(
+            &pos,
+            &[Kind::Fluid; 3],
+            &[0.1; 3],
+            &list,
+            &s,
+            9.81,
+            &pairs(l),
+        );
         let sum = a.iter().fold([0.0; 2], |m, v| [m[0] + v[0], m[1] + v[1]]);
         assert!(sum[0].abs() < 1e-12 && sum[1].abs() < 1e-12);
     }

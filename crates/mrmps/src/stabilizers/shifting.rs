@@ -12,11 +12,11 @@
 //! asymmetry vector F (eq. 13, the outward normal) is removed, so neither the
 //! surface nor the rows under it are pushed outwards. Each shift is capped at `max_shift`·L_i.
 
-use crate::kernel::KernelKind;
 use crate::neighbors::NeighborList;
 use crate::operators::{offset, DIM};
 use crate::params::Shifting;
 use crate::particles::Kind;
+use crate::resolution::Pairs;
 use rayon::prelude::*;
 
 /// Inputs of the shift that describe the particles.
@@ -38,12 +38,11 @@ pub struct ShiftInputs<'a> {
 pub fn shift_displacements(
     p: ShiftInputs<'_>,
     list: &NeighborList,
-    kernel: KernelKind,
-    re: f64,
-    n0: f64,
+    pairs: &Pairs,
     dt: f64,
     s: &Shifting,
 ) -> Vec<[f64; 2]> {
+    let kernel = pairs.kernel();
     (0..p.pos.len())
         .into_par_iter()
         .map(|i| {
@@ -53,11 +52,13 @@ pub fn shift_displacements(
             let (mut g, mut f) = ([0.0; 2], [0.0; 2]);
             let mut near_surface = p.free_surface[i];
             for &j in list.of(i) {
-                let (d, r) = offset(p.pos, i, j as usize);
+                let j = j as usize;
+                let (d, r) = offset(p.pos, i, j);
+                let re = pairs.pair(i, j).re;
                 if r >= re || r == 0.0 {
                     continue;
                 }
-                near_surface |= p.free_surface[j as usize];
+                near_surface |= p.free_surface[j];
                 let w = kernel.weight(r, re);
                 for k in 0..2 {
                     g[k] += d[k] * w / (r * r);
@@ -66,7 +67,7 @@ pub fn shift_displacements(
             }
             let speed = p.vel[i][0].hypot(p.vel[i][1]);
             let l = p.spacing[i];
-            let c = -s.coefficient * l * speed * dt * DIM / n0;
+            let c = -s.coefficient * l * speed * dt * DIM / pairs.own(i).n0;
             let mut dr = [c * g[0], c * g[1]];
             if near_surface {
                 let fm = f[0].hypot(f[1]);
@@ -89,8 +90,10 @@ pub fn shift_displacements(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kernel::KernelKind;
     use crate::neighbors;
     use crate::reference::ReferenceValues;
+    use crate::resolution::Resolution;
 
     fn lattice(n: usize, l: f64) -> Vec<[f64; 2]> {
         (0..n * n)
@@ -124,7 +127,13 @@ mod tests {
             spacing: &spacing,
             free_surface: &surface,
         };
-        let dr = shift_displacements(input, &list, k, r.re, r.n0, 1e-3, &on());
+        let dr = shift_displacements(
+            input,
+            &list,
+            &Resolution::uniform(k, r).bind(&[]),
+            1e-3,
+            &on(),
+        );
         let centre = 4 * n + 4;
         assert!(dr[centre][0].abs() < 1e-15 && dr[centre][1].abs() < 1e-15);
         // At rest nothing moves, even with a displaced particle.
@@ -136,7 +145,13 @@ mod tests {
             vel: &still,
             ..input
         };
-        let dr = shift_displacements(input, &list, k, r.re, r.n0, 1e-3, &on());
+        let dr = shift_displacements(
+            input,
+            &list,
+            &Resolution::uniform(k, r).bind(&[]),
+            1e-3,
+            &on(),
+        );
         assert!(dr.iter().all(|d| d[0] == 0.0 && d[1] == 0.0));
     }
 
@@ -161,7 +176,13 @@ mod tests {
             spacing: &spacing,
             free_surface: &surface,
         };
-        let dr = shift_displacements(input, &list, k, r.re, r.n0, 0.01, &on());
+        let dr = shift_displacements(
+            input,
+            &list,
+            &Resolution::uniform(k, r).bind(&[]),
+            0.01,
+            &on(),
+        );
         // Displaced to +x, it is pushed back to −x, by less than the cap.
         assert!(dr[centre][0] < 0.0, "{:?}", dr[centre]);
         assert!(dr[centre][1].abs() < 1e-12);
@@ -176,7 +197,13 @@ mod tests {
             free_surface: &none,
             ..input
         };
-        let dr = shift_displacements(free, &list, k, r.re, r.n0, 0.01, &on());
+        let dr = shift_displacements(
+            free,
+            &list,
+            &Resolution::uniform(k, r).bind(&[]),
+            0.01,
+            &on(),
+        );
         assert!(dr[top][1] > 0.0, "{:?}", dr[top]);
     }
 }
