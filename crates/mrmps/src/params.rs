@@ -190,6 +190,9 @@ pub struct PairStabilizer {
     pub cutoff: f64,
     /// Where in the step the force acts.
     pub stage: StabilizerStage,
+    /// Whether the force also acts between particles of different sizes (whose
+    /// distances are not those of one square lattice).
+    pub across_sizes: bool,
 }
 
 /// Where an explicit stabilising force enters the step.
@@ -210,6 +213,7 @@ impl Default for PairStabilizer {
             strength: 8.0,
             cutoff: 1.8,
             stage: StabilizerStage::Corrector,
+            across_sizes: true,
         }
     }
 }
@@ -226,6 +230,13 @@ pub struct SolverParams {
     pub re_lap_factor: f64,
     /// γ of the mixed PPE source (eq. 11).
     pub gamma: f64,
+    /// γ of eq. 11 for particles with a neighbour of another size within r_e,ij.
+    /// Their number density is off by up to ±10 % on a perfect two-size lattice
+    /// (operators/interface_tests.rs), and the density term turns that static
+    /// error into pressure: on A2 at H/d = 50/25, γ = 0.01 there keeps the tank
+    /// at 0.1-0.2 J/m, γ = 0 lets it settle (docs/VALIDATION.md). So 0: those
+    /// particles keep the divergence-free source only.
+    pub gamma_mixed: f64,
     /// Which Δt the density-error term of eq. 11 uses.
     pub gamma_step: DensityTermStep,
     /// Pressure gradient form.
@@ -276,6 +287,7 @@ impl Default for SolverParams {
             re_factor: 2.1,
             re_lap_factor: 4.0,
             gamma: 0.01,
+            gamma_mixed: 0.0,
             gamma_step: DensityTermStep::Current,
             gradient: GradientForm::PMin,
             multires_weighting: PairWeighting::Consistent,

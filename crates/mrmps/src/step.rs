@@ -20,7 +20,8 @@ use crate::params::{
 use crate::particles::{Kind, Particles};
 use crate::pressure::assemble::PpeCoefficients;
 use crate::pressure::{assemble_ppe, solve_pcg_with, Preconditioning, SolveStats};
-use crate::resolution::{Resolution, MAX_SIZES};
+use crate::resolution::{Pairs, Resolution, MAX_SIZES};
+use rayon::prelude::*;
 use crate::stabilizers::{collide, pair_stabilizer_acceleration, shift_displacements, ShiftInputs};
 use crate::surface::{asymmetry, SurfaceTest};
 use std::time::Instant;
@@ -276,14 +277,19 @@ impl Simulation {
         let div = divergence(&pos_star, &vel_star, short, &pairs, |i| {
             p.kind[i] != Kind::Dummy
         });
-        let gamma = self.solver.gamma;
         let dt_density = match self.solver.gamma_step {
             DensityTermStep::Ceiling => self.dt_max.max(dt),
             DensityTermStep::Current => dt,
         };
+        let mixed = mixed_neighbourhoods(&p.pos, short, &pairs);
         let source: Vec<f64> = (0..p.len())
             .map(|i| {
                 let n0 = pairs.own(i).n0;
+                let gamma = if mixed.as_ref().is_some_and(|m| m[i]) {
+                    self.solver.gamma_mixed
+                } else {
+                    self.solver.gamma
+                };
                 (1.0 - gamma) * rho / dt * div[i]
                     - gamma * rho / (dt_density * dt_density) * (n_k[i] - n0) / n0
             })
@@ -531,6 +537,28 @@ impl Simulation {
         }
         Ok(())
     }
+}
+
+/// For particles of several sizes, whether each particle has a neighbour of
+/// another size within the pair radius r_e,ij at `pos`; `None` with one size.
+fn mixed_neighbourhoods(pos: &[[f64; 2]], list: &NeighborList, pairs: &Pairs) -> Option<Vec<bool>> {
+    if pairs.is_uniform() {
+        return None;
+    }
+    Some(
+        (0..pos.len())
+            .into_par_iter()
+            .map(|i| {
+                let ci = pairs.class_of(i);
+                list.of(i).iter().any(|&j| {
+                    let j = j as usize;
+                    let re = pairs.pair(i, j).re;
+                    let d = [pos[j][0] - pos[i][0], pos[j][1] - pos[i][1]];
+                    pairs.class_of(j) != ci && d[0] * d[0] + d[1] * d[1] < re * re
+                })
+            })
+            .collect(),
+    )
 }
 
 #[cfg(test)]

@@ -55,3 +55,6 @@ pub(crate) mod lattice {
             .collect()
     }
 }
+
+#[cfg(test)]
+mod interface_tests;

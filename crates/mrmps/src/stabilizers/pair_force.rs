@@ -58,6 +58,9 @@ pub fn pair_stabilizer_acceleration(
             let scale = s.strength * gravity * DIM / pairs.own(i).n0;
             for &j in list.of(i) {
                 let j = j as usize;
+                if !s.across_sizes && spacing[i] != spacing[j] {
+                    continue;
+                }
                 let (d, r) = offset(pos, i, j);
                 let l = 0.5 * (spacing[i] + spacing[j]);
                 let phi = shape(r / l, s.cutoff);
