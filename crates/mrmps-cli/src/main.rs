@@ -70,6 +70,11 @@ enum Command {
         /// Checkpoint interval in simulated seconds [default: the run's own].
         #[arg(long, value_name = "SECONDS")]
         checkpoint_every: Option<f64>,
+        /// Change a `solver.*`, `time.*` or `physics.*` key of the stored case from
+        /// here on (the run is then no longer the one that was checkpointed; case.toml
+        /// records the new value), e.g. --set solver.compressibility=4.5e-10.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
@@ -219,6 +224,7 @@ fn main() -> ExitCode {
             dir,
             end_time,
             checkpoint_every,
+            set,
             quiet,
             plot,
         } => {
@@ -230,7 +236,7 @@ fn main() -> ExitCode {
                 quiet,
                 checkpoint_every,
             };
-            finish(run::resume(&dir, end_time, &opts), &dir, quiet, plot)
+            finish(run::resume(&dir, end_time, &set, &opts), &dir, quiet, plot)
         }
         Command::Plot { dir } => match plot::plot_run(&dir) {
             Ok(files) => {

@@ -960,6 +960,9 @@ pub fn plot_run(dir: &Path) -> Result<Vec<PathBuf>, String> {
     fs::create_dir_all(&out_dir).map_err(|e| io_message(&out_dir, &e))?;
     let mut written = plot_timeseries(&out_dir, &ts_path, &header, &rows)?;
     written.push(plot_pressure(&out_dir, &frame)?);
+    if let Some(sizes) = plot_particle_sizes(&out_dir, &frame_at(dir, 0)?)? {
+        written.push(sizes);
+    }
     if let Some(report) = hydrostatic_summary(dir)? {
         written.push(plot_hydrostatic_profile(&out_dir, &frame, &report)?);
     }
@@ -1056,11 +1059,16 @@ struct Frame {
 }
 
 fn last_frame(dir: &Path) -> Result<Frame, String> {
+    frame_at(dir, usize::MAX)
+}
+
+/// Frame number `k` of the run's series (the last one if there are fewer).
+fn frame_at(dir: &Path, k: usize) -> Result<Frame, String> {
     let pvd_path = dir.join("frames.pvd");
     let pvd = PvdSeries::from_existing(&pvd_path).map_err(|e| io_message(&pvd_path, &e))?;
-    let (time, file) = pvd
-        .frames()
-        .last()
+    let frames = pvd.frames();
+    let (time, file) = frames
+        .get(k.min(frames.len().saturating_sub(1)))
         .cloned()
         .ok_or_else(|| format!("{}: lists no frames", pvd_path.display()))?;
     let path = dir.join(file);
@@ -1167,6 +1175,37 @@ fn plot_pressure(out_dir: &Path, frame: &Frame) -> Result<PathBuf, String> {
     let title = format!("Pressure at t = {} s", format_general(&frame.time));
     draw_field(&path, &title, &field, "pressure [Pa]", None)?;
     Ok(path)
+}
+
+/// The particles coloured by spacing (mm), walls and dummies included, when a
+/// frame has more than one particle size (multi-resolution); `None` otherwise.
+fn plot_particle_sizes(out_dir: &Path, frame: &Frame) -> Result<Option<PathBuf>, String> {
+    let n = frame.data.positions.len();
+    let Some(spacing) = frame.data.array("spacing").and_then(|a| a.to_scalars()) else {
+        return Ok(None);
+    };
+    if spacing.len() != n {
+        return Err(format!(
+            "{}: array `spacing` is not one scalar per point",
+            frame.path.display()
+        ));
+    }
+    let mm: Vec<f64> = spacing.iter().map(|s| 1000.0 * s).collect();
+    let Some((lo, hi)) = min_max(mm.iter().copied()) else {
+        return Ok(None);
+    };
+    if hi - lo <= 1e-9 * hi {
+        return Ok(None);
+    }
+    let field = Field {
+        positions: &frame.data.positions,
+        values: &mm,
+        grey: &[],
+    };
+    let path = out_dir.join("particle_sizes.png");
+    let title = format!("Particle spacing at t = {} s", format_general(&frame.time));
+    draw_field(&path, &title, &field, "spacing [mm]", Some((lo, hi)))?;
+    Ok(Some(path))
 }
 
 #[cfg(test)]

@@ -391,7 +391,12 @@ pub fn run(case: &Case, dir: &Path, opts: &Options) -> Result<Outcome, RunError>
 
 /// Continues the run in `dir` from `dir/checkpoint.bin`, to `end_time` (default:
 /// the case's `time.end`). Returns how it ended.
-pub fn resume(dir: &Path, end_time: Option<f64>, opts: &Options) -> Result<Outcome, RunError> {
+pub fn resume(
+    dir: &Path,
+    end_time: Option<f64>,
+    set: &[String],
+    opts: &Options,
+) -> Result<Outcome, RunError> {
     let started = Instant::now();
     let path = dir.join(CHECKPOINT);
     let ck = checkpoint::load(&path).map_err(|e| match e.kind() {
@@ -402,7 +407,18 @@ pub fn resume(dir: &Path, end_time: Option<f64>, opts: &Options) -> Result<Outco
         std::io::ErrorKind::InvalidData => RunError::BadInput(format!("{e}")),
         _ => RunError::Io(format!("{}: {e}", path.display())),
     })?;
-    let mut overrides = Vec::new();
+    for s in set {
+        let key = s.split('=').next().unwrap_or("").trim();
+        if !["solver.", "time.", "physics."]
+            .iter()
+            .any(|p| key.starts_with(p))
+        {
+            return Err(RunError::BadInput(format!(
+                "--set {s}: on resume only solver.*, time.* and physics.* keys may change (the particles are those of the checkpoint)"
+            )));
+        }
+    }
+    let mut overrides: Vec<String> = set.to_vec();
     if let Some(t) = end_time {
         if !(t > 0.0 && t.is_finite()) {
             return Err(RunError::BadInput(format!(

@@ -122,3 +122,83 @@ fn non_positive_spacing_is_rejected() {
     assert_eq!(code, Some(2));
     assert!(err.contains("geometry.spacing"), "{err}");
 }
+
+/// Coarse A2 (H/d = 40 below y = 0.4 m, 20 above), to 3 s: no particle at the
+/// interface is taken for free surface, and the pressure is continuous across it.
+#[test]
+fn coarse_two_size_tank_is_hydrostatic_across_the_interface() {
+    let out = out_dir("a2-coarse");
+    let status = Command::new(env!("CARGO_BIN_EXE_mrmps"))
+        .args(["run", case_path("hydrostatic_a2.toml").to_str().unwrap()])
+        .args([
+            "--spacing-scale",
+            "2.5",
+            "--end-time",
+            "3",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .status()
+        .expect("run mrmps");
+    assert!(status.success(), "mrmps run failed: {status:?}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["status"], "completed");
+    // 16 × 40 fine and 12 × 20 coarse fluid particles.
+    assert_eq!(summary["fluid_by_spacing"]["0.025"], 640);
+    assert_eq!(summary["fluid_by_spacing"]["0.05"], 240);
+    let h = &summary["hydrostatic"];
+    let slope = h["slope_ratio"].as_f64().unwrap();
+    let binned = h["binned_error"].as_f64().unwrap();
+    let rms = h["rms_velocity"].as_f64().unwrap();
+    assert_eq!(h["deep_surface_particles"], 0);
+    // Stated tolerances (measured at this resolution, docs/VALIDATION.md):
+    // slope and binned error within 1.5 %, RMS velocity under 0.002 m/s.
+    assert!((slope - 1.0).abs() < 0.015, "slope ratio {slope}");
+    assert!(binned < 0.015, "binned error {binned}");
+    assert!(rms < 0.002, "rms velocity {rms} m/s");
+
+    // The last frame: particles within 0.15 m of the interface (y = 0.4 m).
+    let pvd = mrmps::io::PvdSeries::from_existing(&out.join("frames.pvd")).expect("frames.pvd");
+    let (_, last) = pvd.frames().last().cloned().expect("a frame");
+    let frame = mrmps::io::read_vtu(&out.join(last)).expect("read frame");
+    let array = |name: &str| frame.array(name).and_then(|a| a.to_scalars()).unwrap();
+    let (kind, surface, pressure, spacing) = (
+        array("kind"),
+        array("free_surface"),
+        array("pressure"),
+        array("spacing"),
+    );
+    let surface_height = h["surface_height"].as_f64().unwrap();
+    let rho_g = 1000.0 * 9.81;
+    let (mut below, mut above) = (Vec::new(), Vec::new());
+    for (i, q) in frame.positions.iter().enumerate() {
+        if kind[i] != 0.0 || (q[1] - 0.4).abs() > 0.15 {
+            continue;
+        }
+        assert_eq!(
+            surface[i], 0.0,
+            "interface particle at {q:?} flagged as free surface"
+        );
+        // Pressure against ρg(h − y), away from the side walls.
+        if q[0] > 0.15 && q[0] < 0.85 {
+            let rel = pressure[i] / (rho_g * (surface_height - q[1])) - 1.0;
+            if spacing[i] < 0.03 {
+                below.push(rel);
+            } else {
+                above.push(rel);
+            }
+        }
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let (mb, ma) = (mean(&below), mean(&above));
+    // Continuity: the mean relative error of each side within 2 %, and the two
+    // sides within 2 % of each other.
+    assert!(below.len() > 50 && above.len() > 10);
+    assert!(
+        mb.abs() < 0.02 && ma.abs() < 0.02 && (mb - ma).abs() < 0.02,
+        "below {mb}, above {ma}"
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}

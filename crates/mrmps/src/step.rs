@@ -21,9 +21,9 @@ use crate::particles::{Kind, Particles};
 use crate::pressure::assemble::PpeCoefficients;
 use crate::pressure::{assemble_ppe, solve_pcg_with, Preconditioning, SolveStats};
 use crate::resolution::{Pairs, Resolution, MAX_SIZES};
-use rayon::prelude::*;
 use crate::stabilizers::{collide, pair_stabilizer_acceleration, shift_displacements, ShiftInputs};
 use crate::surface::{asymmetry, SurfaceTest};
+use rayon::prelude::*;
 use std::time::Instant;
 
 /// Wall-clock seconds spent in each phase so far.

@@ -12,14 +12,14 @@ use crate::resolution::Resolution;
 /// Fine spacing.
 const L: f64 = 0.01;
 
-/// A block 40 L wide, fine in y ∈ [−12 L, 0), coarse (2 L) in [0, 12 L).
+/// A block 40 L wide, fine in y ∈ [−12 L, 0), coarse (2 L) in [0, 24 L).
 fn two_sizes() -> Particles {
     let mut p = Particles::default();
     fill_block_zoned(
         &mut p,
         &FluidBlock {
             origin: [0.0, -12.0 * L],
-            size: [40.0 * L, 24.0 * L],
+            size: [40.0 * L, 36.0 * L],
         },
         2.0 * L,
         &[Zone {
@@ -65,20 +65,6 @@ fn gradient_error(w: PairWeighting, form: GradientForm) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Largest error of the Laplacian of a quadratic field, relative to its value.
-fn laplacian_error(w: PairWeighting) -> f64 {
-    let p = two_sizes();
-    let (res, class, list) = setup(&p, w);
-    let pairs = res.bind(&class);
-    // ∇²φ = 2 + 4 = 6.
-    let phi: Vec<f64> = p.pos.iter().map(|q| q[0] * q[0] + 2.0 * q[1] * q[1] + q[0] * q[1]).collect();
-    let lap = laplacian_scalar(&p.pos, &phi, &list, &pairs, |_| true);
-    near_interface(&p, 10.0 * L, 8.0 * L)
-        .into_iter()
-        .map(|i| (lap[i] - 6.0).abs() / 6.0)
-        .fold(0.0, f64::max)
-}
-
 /// Largest |n_i/n⁰_i − 1| at the interface particles.
 fn density_error(w: PairWeighting) -> f64 {
     let p = two_sizes();
@@ -91,42 +77,151 @@ fn density_error(w: PairWeighting) -> f64 {
         .fold(0.0, f64::max)
 }
 
-#[test]
-fn measured_errors_at_a_two_to_one_interface() {
-    // Printed for docs/VALIDATION.md; the assertions are in the tests below.
-    for w in [PairWeighting::Paper, PairWeighting::Consistent] {
-        println!(
-            "{w:?}: gradient (difference) {:.4}, gradient (conservative) {:.4}, laplacian {:.4}, density {:.4}",
-            gradient_error(w, GradientForm::Difference),
-            gradient_error(w, GradientForm::Conservative),
-            laplacian_error(w),
-            density_error(w)
-        );
-    }
+/// The corrected gradient of a linear field at the interface particles.
+fn corrected_gradient_error(w: PairWeighting) -> f64 {
+    let p = two_sizes();
+    let (res, class, list) = setup(&p, w);
+    let pairs = res.bind(&class);
+    let (gx, gy) = (3.0, -7.0);
+    let field: Vec<f64> = p.pos.iter().map(|q| gx * q[0] + gy * q[1] + 10.0).collect();
+    let g = pressure_gradient(
+        &p.pos,
+        &field,
+        &list,
+        &pairs,
+        GradientForm::Difference,
+        |_| true,
+        |_| true,
+    );
+    let inv = correction::inverse_moment_matrices(&p.pos, &list, &pairs, 0.5, |_| true, |_| true);
+    near_interface(&p, 10.0 * L, 5.0 * L)
+        .into_iter()
+        .map(|i| {
+            let c = correction::apply(&inv[i], g[i]);
+            (c[0] - gx).hypot(c[1] - gy) / gx.hypot(gy)
+        })
+        .fold(0.0, f64::max)
 }
 
 #[test]
-fn rows_report() {
-    for w in [PairWeighting::Paper, PairWeighting::Consistent] {
-        let p = two_sizes();
-        let (res, class, list) = setup(&p, w);
+fn errors_at_a_two_to_one_interface() {
+    // Measured (printed with --nocapture, copied to docs/VALIDATION.md):
+    // largest relative error at the particles within 5 L (8 L for the
+    // Laplacian) of the interface.
+    let report = |w| {
+        let e = (
+            gradient_error(w, GradientForm::Difference),
+            corrected_gradient_error(w),
+            laplacian_moments(w),
+            density_error(w),
+        );
+        println!(
+            "{w:?}: gradient {:.4}, corrected gradient {:.1e}, Laplacian second moment {:.4}, first moment {:.4}, number density {:.4}",
+            e.0, e.1, e.2 .0, e.2 .1, e.3
+        );
+        e
+    };
+    let paper = report(PairWeighting::Paper);
+    let consistent = report(PairWeighting::Consistent);
+    // The corrected gradient (the default) is exact for a linear field whatever
+    // the weights: the correction matrix carries the same weights.
+    assert!(consistent.1 < 1e-10 && paper.1 < 1e-10);
+    // Raw gradient: the area weights halve the paper's error ...
+    assert!(consistent.0 < 0.16, "consistent gradient {}", consistent.0);
+    assert!(paper.0 > 0.2, "paper gradient {}", paper.0);
+    // ... and the number density error falls from 26 % to 10 %.
+    assert!(
+        consistent.3 < 0.11 && paper.3 > 0.25,
+        "{} {}",
+        consistent.3,
+        paper.3
+    );
+    // The Laplacian: the area weights bring the second-moment error from 19 %
+    // to 13 % and the first moment from 0.083 to 0.042. Neither vanishes: the
+    // pair radius of eq. 15 reaches further into the coarse side than into the
+    // fine side, so ∇φ leaks into ∇²φ (a linear field has a Laplacian of about
+    // 0.04·|∇φ|/L at the rows next to the interface). No scalar weight per pair
+    // of sizes removes this and keeps the row-scaled matrix symmetric.
+    let (c, pp) = (consistent.2, paper.2);
+    assert!(
+        c.0 < 0.14 && c.1 < 0.045,
+        "consistent Laplacian moments {c:?}"
+    );
+    assert!(pp.0 > 0.18 && pp.1 > 0.08, "paper Laplacian moments {pp:?}");
+}
+
+#[test]
+fn far_from_the_interface_the_operators_are_the_single_size_ones() {
+    let p = two_sizes();
+    let (res, class, list) = setup(&p, PairWeighting::Consistent);
+    let pairs = res.bind(&class);
+    let phi: Vec<f64> = p
+        .pos
+        .iter()
+        .map(|q| q[0] * q[0] + 2.0 * q[1] * q[1] + q[0] * q[1])
+        .collect();
+    let lap = laplacian_scalar(&p.pos, &phi, &list, &pairs, |_| true);
+    let n = number_density(&p.pos, &list, &pairs);
+    let mut checked = 0;
+    for i in 0..p.len() {
+        let q = p.pos[i];
+        let inside = q[0] > 10.0 * L && q[0] < 30.0 * L;
+        // Rows out of reach of the other size (pair radius r_e,lap = 6 L) and of
+        // the block's edges (one own r_e,lap: 4 L fine, 8 L coarse).
+        let far = (-8.0 * L..=-5.0 * L).contains(&q[1]) || (5.5 * L..=16.0 * L).contains(&q[1]);
+        if inside && far {
+            assert!((lap[i] - 6.0).abs() < 1e-8, "Laplacian {} at {q:?}", lap[i]);
+            assert!((n[i] / pairs.own(i).n0 - 1.0).abs() < 1e-12, "n at {q:?}");
+            checked += 1;
+        }
+    }
+    assert!(checked > 100, "{checked}");
+}
+
+/// At the interface particles, the Laplacian's second moment
+/// Σ_j c_ij W_ij |r_ij|² / 2d − 1 (0 for an exact Laplacian of |r − r_i|²) and its
+/// first moment |Σ_j c_ij W_ij r_ij|·L_i / 2d (0 when a linear field has zero
+/// Laplacian): the largest of each.
+fn laplacian_moments(w: PairWeighting) -> (f64, f64) {
+    let p = two_sizes();
+    let (res, class, list) = setup(&p, w);
+    let pairs = res.bind(&class);
+    let (mut second, mut first) = (0.0f64, 0.0f64);
+    for i in near_interface(&p, 10.0 * L, 8.0 * L) {
+        let (mut m2, mut m1) = (0.0, [0.0; 2]);
+        for &j in list.of(i) {
+            let (d, r) = offset(&p.pos, i, j as usize);
+            let c = pairs.laplacian_coefficient(i, j as usize, r);
+            m2 += c * r * r;
+            m1[0] += c * d[0];
+            m1[1] += c * d[1];
+        }
+        second = second.max((m2 / (2.0 * DIM) - 1.0).abs());
+        first = first.max(m1[0].hypot(m1[1]) * p.spacing[i] / (2.0 * DIM));
+    }
+    (second, first)
+}
+
+#[test]
+fn tmp_density_radius() {
+    let p = two_sizes();
+    for f in [2.1, 3.1, 4.0] {
+        let res = Resolution::new(
+            KernelKind::Zhang2012,
+            &p.spacing,
+            f,
+            4.0,
+            PairWeighting::Consistent,
+        );
+        let class = res.classify(&p.spacing);
+        let radii: Vec<f64> = res.sizes.iter().map(|s| s.re_lap.max(s.re)).collect();
+        let list = neighbors::build_by_size(&p.pos, &class, &radii);
         let pairs = res.bind(&class);
-        let phi: Vec<f64> = p.pos.iter().map(|q| q[0] * q[0] + 2.0 * q[1] * q[1] + q[0] * q[1]).collect();
-        let lap = laplacian_scalar(&p.pos, &phi, &list, &pairs, |_| true);
-        let field: Vec<f64> = p.pos.iter().map(|q| 3.0 * q[0] - 7.0 * q[1] + 10.0).collect();
-        let g = pressure_gradient(&p.pos, &field, &list, &pairs, GradientForm::Difference, |_| true, |_| true);
         let n = number_density(&p.pos, &list, &pairs);
-        let mut rows: Vec<(f64, f64, f64, f64)> = Vec::new();
-        for i in 0..p.len() {
-            let q = p.pos[i];
-            if (q[0] - 0.2).abs() < 0.011 {
-                rows.push((q[1], lap[i], g[i][1], n[i] / pairs.own(i).n0));
-            }
-        }
-        rows.sort_by(|a, b| a.0.total_cmp(&b.0));
-        println!("{w:?}");
-        for r in rows {
-            println!("y {:+.4} lap {:8.4} gy {:8.4} n/n0 {:.4}", r.0, r.1, r.2, r.3);
-        }
+        let e = near_interface(&p, 10.0 * L, 8.0 * L)
+            .into_iter()
+            .map(|i| (n[i] / pairs.own(i).n0 - 1.0).abs())
+            .fold(0.0, f64::max);
+        println!("re {f}: density error {e:.4}");
     }
 }
