@@ -908,6 +908,7 @@ fn solver_issues(s: &SolverParams, is: &mut Issues) {
         " (spacings)",
     );
     in_range(is, &["solver", "gamma"], s.gamma, 0.0, 1.0);
+    in_range(is, &["solver", "gamma_mixed"], s.gamma_mixed, 0.0, 1.0);
     non_negative(is, &["solver", "surface_alpha"], s.surface_alpha);
     non_negative(is, &["solver", "surface_beta_low"], s.surface_beta_low);
     non_negative(is, &["solver", "surface_beta_high"], s.surface_beta_high);

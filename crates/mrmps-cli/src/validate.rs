@@ -264,6 +264,14 @@ struct GeometryToml {
     spacing: f64,
     #[serde(default)]
     fluid: Vec<BlockToml>,
+    /// Resolution zones (multi-resolution): only their spacings are read.
+    #[serde(default)]
+    zones: Vec<ZoneToml>,
+}
+
+#[derive(Debug, Deserialize)]
+struct ZoneToml {
+    spacing: f64,
 }
 
 #[derive(Debug, Deserialize)]
@@ -297,7 +305,10 @@ struct Run {
     name: String,
     /// Legend entry: case name and H/d.
     label: String,
+    /// The finest fluid spacing [m].
     spacing: f64,
+    /// The coarsest fluid spacing [m] (the same with one size).
+    coarsest: f64,
     tank_width: f64,
     /// Left edge of the water column [m].
     origin_x: f64,
@@ -378,7 +389,18 @@ impl Run {
             ts_path,
             label: name.clone(),
             name,
-            spacing: case.geometry.spacing,
+            spacing: case
+                .geometry
+                .zones
+                .iter()
+                .map(|z| z.spacing)
+                .fold(case.geometry.spacing, f64::min),
+            coarsest: case
+                .geometry
+                .zones
+                .iter()
+                .map(|z| z.spacing)
+                .fold(case.geometry.spacing, f64::max),
             tank_width: case.geometry.tank_width,
             origin_x: block.origin[0],
             column: block.size,
@@ -447,7 +469,18 @@ impl Run {
 fn label_runs(runs: &mut [Run]) {
     let base: Vec<String> = runs
         .iter()
-        .map(|r| format!("{}, H/d = {}", r.name, format_hd(r.h() / r.spacing)))
+        .map(|r| {
+            if r.coarsest > r.spacing * (1.0 + 1e-9) {
+                format!(
+                    "{}, H/d = {}-{}",
+                    r.name,
+                    format_hd(r.h() / r.coarsest),
+                    format_hd(r.h() / r.spacing)
+                )
+            } else {
+                format!("{}, H/d = {}", r.name, format_hd(r.h() / r.spacing))
+            }
+        })
         .collect();
     for (i, r) in runs.iter_mut().enumerate() {
         let twin = base.iter().filter(|b| **b == base[i]).count() > 1;

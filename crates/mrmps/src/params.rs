@@ -95,10 +95,16 @@ pub enum DummyPressure {
 #[serde(default, deny_unknown_fields)]
 pub struct Collision {
     /// On or off. On by default: it never acts in a still tank (no pair comes
-    /// within 0.5 L; A1 identical with and without), and without it the coarse
+    /// within 0.8 L; A1 identical with and without), and without it the coarse
     /// dam break loses a particle through the floor at 1.38 s (docs/VALIDATION.md).
     pub enabled: bool,
-    /// Pairs closer than `distance`·(L_i + L_j)/2 collide.
+    /// Pairs closer than `distance`·(L_i + L_j)/2 collide. 0.8: with 0.5 the
+    /// pairs that close a cavity under the plunging wave come within a third
+    /// of a spacing, where the kernel weight of ∇·u* is 3-10 times its lattice
+    /// value; the PPE answers with 0.3-1.5 MPa and the surface particles next to
+    /// it are thrown at 10-20 m/s (examples/diagnose_steps.rs). From the same
+    /// checkpoint (multi-resolution dam break, t = 1.3 s) 0.5 runs away at
+    /// 1.90 s and 0.8 does not (docs/VALIDATION.md).
     pub distance: f64,
     /// Coefficient of restitution of the normal relative velocity.
     pub restitution: f64,
@@ -108,7 +114,7 @@ impl Default for Collision {
     fn default() -> Self {
         Self {
             enabled: true,
-            distance: 0.5,
+            distance: 0.8,
             restitution: 0.2,
         }
     }
