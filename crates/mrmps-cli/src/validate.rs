@@ -13,6 +13,7 @@
 //! simulation and the experiment ([`metrics`]). The definitions are in
 //! docs/CASES.md, section "Validation plots".
 
+mod hydrostatic;
 mod metrics;
 mod refdata;
 
@@ -71,6 +72,8 @@ pub enum Kind {
     DamBreak,
     /// The Koshizuka & Oka 1996 column, twice as high as wide.
     Ko,
+    /// A still tank (A1, A2): water filling the tank's width.
+    Hydrostatic,
 }
 
 impl Kind {
@@ -78,6 +81,7 @@ impl Kind {
         match self {
             Kind::DamBreak => "dam-break",
             Kind::Ko => "ko",
+            Kind::Hydrostatic => "hydrostatic",
         }
     }
 }
@@ -93,6 +97,8 @@ pub fn detect_kind(tank_width: f64, a: f64, h: f64) -> Option<Kind> {
         Some(Kind::DamBreak)
     } else if a > 0.0 && near(h / a, 2.0, KO_TOLERANCE) {
         Some(Kind::Ko)
+    } else if near(a, tank_width, 1e-6) {
+        Some(Kind::Hydrostatic)
     } else {
         None
     }
@@ -189,8 +195,8 @@ pub fn validate(options: &Options) -> Result<Report, Error> {
             Error::BadInput(format!(
                 "{}: cannot tell the case kind (tank width {} m, first fluid block {} m wide, \
                  {} m high): expected the dam break (tank {BUCHNER_TANK_WIDTH} m, water \
-                 {BUCHNER_H} m high) or a Koshizuka-Oka column (twice as high as wide); \
-                 pass --kind dam-break or --kind ko",
+                 {BUCHNER_H} m high) or a Koshizuka-Oka column (twice as high as wide) or a still tank (water as wide as the tank); \
+                 pass --kind dam-break, --kind ko or --kind hydrostatic",
                 primary.case_path.display(),
                 primary.tank_width,
                 primary.a(),
@@ -219,6 +225,7 @@ pub fn validate(options: &Options) -> Result<Report, Error> {
     let per_run = match kind {
         Kind::DamBreak => dam_break(&runs, &out_dir, &mut report)?,
         Kind::Ko => koshizuka_oka(&runs, &out_dir, &mut report)?,
+        Kind::Hydrostatic => hydrostatic::hydrostatic(&runs, &out_dir, &mut report)?,
     };
     let metrics = json!({
         "kind": kind.name(),
@@ -271,6 +278,8 @@ struct GeometryToml {
 
 #[derive(Debug, Deserialize)]
 struct ZoneToml {
+    origin: [f64; 2],
+    size: [f64; 2],
     spacing: f64,
 }
 
@@ -309,6 +318,8 @@ struct Run {
     spacing: f64,
     /// The coarsest fluid spacing [m] (the same with one size).
     coarsest: f64,
+    /// Lower and upper y of each resolution zone [m].
+    zone_y: Vec<[f64; 2]>,
     tank_width: f64,
     /// Left edge of the water column [m].
     origin_x: f64,
@@ -401,6 +412,12 @@ impl Run {
                 .iter()
                 .map(|z| z.spacing)
                 .fold(case.geometry.spacing, f64::max),
+            zone_y: case
+                .geometry
+                .zones
+                .iter()
+                .map(|z| [z.origin[1], z.origin[1] + z.size[1]])
+                .collect(),
             tank_width: case.geometry.tank_width,
             origin_x: block.origin[0],
             column: block.size,
@@ -414,6 +431,14 @@ impl Run {
     /// Column width a [m].
     fn a(&self) -> f64 {
         self.column[0]
+    }
+
+    /// The heights of the zones' lower and upper edges [m], each once.
+    fn zone_edges(&self) -> Vec<f64> {
+        let mut v: Vec<f64> = self.zone_y.iter().flatten().copied().collect();
+        v.sort_by(f64::total_cmp);
+        v.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+        v
     }
 
     /// Water height H [m].

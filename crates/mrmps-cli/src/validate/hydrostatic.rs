@@ -1,0 +1,197 @@
+//! `mrmps validate` for the still tank (A1, A2): kinetic energy against time,
+//! the pressure profile against ρg(h − y) and its deviation, and the pressure
+//! jump across each resolution-zone edge (METHOD.md §5, claims 1 and 2).
+
+use super::{fmt, io_message, line, markers, table, Error, Report, Run};
+use crate::plot::{line_plot_with, LegendCorner, LineOptions, Series};
+use mrmps::io::{read_vtu, PvdSeries};
+use serde_json::{json, Value};
+use std::path::Path;
+
+/// Depth bins of the profile plots.
+const BINS: usize = 50;
+/// Band on each side of a zone edge over which the jump is averaged, in
+/// spacings of the particles on that side.
+const JUMP_BAND_SPACINGS: f64 = 3.0;
+
+/// The fluid of a run's last frame: (y, pressure, spacing) and the time.
+struct LastFluid {
+    time: f64,
+    particles: Vec<(f64, f64, f64)>,
+}
+
+fn last_fluid(run: &Run) -> Result<LastFluid, Error> {
+    let pvd_path = run.dir.join("frames.pvd");
+    let pvd = PvdSeries::from_existing(&pvd_path)
+        .map_err(|e| Error::BadInput(io_message(&pvd_path, &e)))?;
+    let (time, file) = pvd
+        .frames()
+        .last()
+        .cloned()
+        .ok_or_else(|| Error::BadInput(format!("{}: lists no frames", pvd_path.display())))?;
+    let path = run.dir.join(file);
+    let data = read_vtu(&path).map_err(|e| Error::BadInput(io_message(&path, &e)))?;
+    let array = |name: &str| {
+        data.array(name)
+            .and_then(|a| a.to_scalars())
+            .filter(|v| v.len() == data.positions.len())
+            .ok_or_else(|| Error::BadInput(format!("{}: no scalar `{name}` array", path.display())))
+    };
+    let (kind, pressure) = (array("kind")?, array("pressure")?);
+    let spacing = array("spacing").unwrap_or_else(|_| vec![run.spacing; kind.len()]);
+    let particles = (0..kind.len())
+        .filter(|&i| kind[i] == 0.0)
+        .map(|i| (data.positions[i][1], pressure[i], spacing[i]))
+        .collect();
+    Ok(LastFluid { time, particles })
+}
+
+/// Surface height h: the top fluid particle plus half its spacing.
+fn surface_height(f: &LastFluid) -> f64 {
+    f.particles
+        .iter()
+        .map(|&(y, _, s)| y + 0.5 * s)
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// Mean of (p − ρg(h − y)) over the particles with `keep(y, spacing)`.
+fn mean_deviation(f: &LastFluid, rho_g: f64, h: f64, keep: impl Fn(f64, f64) -> bool) -> Option<f64> {
+    let v: Vec<f64> = f
+        .particles
+        .iter()
+        .filter(|&&(y, _, s)| keep(y, s))
+        .map(|&(y, p, _)| p - rho_g * (h - y))
+        .collect();
+    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+}
+
+/// The plots and metrics of the still tank.
+pub(super) fn hydrostatic(runs: &[Run], out: &Path, report: &mut Report) -> Result<Vec<Value>, Error> {
+    let mut ke_series = Vec::new();
+    let mut profile_series = Vec::new();
+    let mut deviation_series = Vec::new();
+    let mut per_run = Vec::new();
+    for r in runs {
+        let rho_g = r.density * r.g;
+        let fluid = last_fluid(r)?;
+        let h = surface_height(&fluid);
+        let l = r.spacing;
+        // Binned profile.
+        let mut bins = vec![(0.0, 0.0, 0usize); BINS];
+        for &(y, p, _) in &fluid.particles {
+            let b = ((y / h) * BINS as f64).floor().clamp(0.0, (BINS - 1) as f64) as usize;
+            bins[b].0 += y;
+            bins[b].1 += p;
+            bins[b].2 += 1;
+        }
+        let binned: Vec<(f64, f64)> = bins
+            .iter()
+            .filter(|b| b.2 > 0)
+            .map(|b| (b.0 / b.2 as f64, b.1 / b.2 as f64))
+            .collect();
+        profile_series.push(markers(
+            r.label.clone(),
+            binned.iter().map(|&(y, p)| (p / (rho_g * h), y / h)).collect(),
+        ));
+        deviation_series.push(line(
+            r.label.clone(),
+            binned
+                .iter()
+                .map(|&(y, p)| (y, (p - rho_g * (h - y)) / (rho_g * l)))
+                .collect(),
+        ));
+        let ke = r.series("kinetic_energy");
+        if let Some(k) = &ke {
+            ke_series.push(line(r.label.clone(), k.clone()));
+        } else {
+            report.notes.push(format!("{}: no column `kinetic_energy`", r.ts_path.display()));
+        }
+        let ke_peak = ke.as_ref().map(|k| k.iter().map(|p| p.1).fold(0.0, f64::max));
+        let ke_end = ke.as_ref().and_then(|k| k.last().map(|p| p.1));
+        // Jumps across the zone edges inside the water: the mean deviation in a
+        // band above minus the band below, in Pa and in ρ g L_min.
+        let jumps: Vec<Value> = r
+            .zone_edges()
+            .into_iter()
+            .filter(|&y0| y0 > 0.0 && y0 < h)
+            .map(|y0| {
+                let below = mean_deviation(&fluid, rho_g, h, |y, s| y < y0 && y > y0 - JUMP_BAND_SPACINGS * s);
+                let above = mean_deviation(&fluid, rho_g, h, |y, s| y > y0 && y < y0 + JUMP_BAND_SPACINGS * s);
+                let jump = below.zip(above).map(|(b, a)| a - b);
+                json!({
+                    "y": y0,
+                    "deviation_below_pa": below,
+                    "deviation_above_pa": above,
+                    "jump_pa": jump,
+                    "jump_rho_g_l": jump.map(|j| j / (rho_g * l)),
+                })
+            })
+            .collect();
+        per_run.push(json!({
+            "frame_time": fluid.time,
+            "surface_height": h,
+            "kinetic_energy_peak": ke_peak,
+            "kinetic_energy_end": ke_end,
+            "kinetic_energy_end_over_peak": ke_peak.zip(ke_end).map(|(p, e)| e / p),
+            "zone_edges": jumps,
+        }));
+    }
+    let mut exact = profile_series.clone();
+    exact.push(line("ρ g (h − y)", vec![(0.0, 1.0), (1.0, 0.0)]));
+    let plots: [(&str, &str, &str, &str, Vec<Series>, bool, LegendCorner); 3] = [
+        (
+            "kinetic_energy.png",
+            "Kinetic energy of the fluid",
+            "t [s]",
+            "kinetic energy [J/m]",
+            ke_series,
+            true,
+            LegendCorner::UpperRight,
+        ),
+        (
+            "pressure_profile.png",
+            "Pressure against depth (last frame, 50 depth bins)",
+            "p / (ρ g h)",
+            "y / h",
+            exact,
+            false,
+            LegendCorner::UpperRight,
+        ),
+        (
+            "pressure_deviation.png",
+            "Pressure minus ρ g (h − y), binned (last frame)",
+            "y [m]",
+            "(p − ρ g (h − y)) / (ρ g L_min)",
+            deviation_series,
+            false,
+            LegendCorner::LowerLeft,
+        ),
+    ];
+    for (file, title, x, y, series, log_y, legend) in plots {
+        if series.is_empty() {
+            continue;
+        }
+        let path = out.join(file);
+        line_plot_with(&path, title, x, y, &series, &LineOptions { log_y, legend })
+            .map_err(Error::Io)?;
+        report.files.push(path);
+    }
+    let row = |name: &str, f: &dyn Fn(&Value) -> Option<f64>| -> Vec<String> {
+        let mut cells = vec![name.to_string()];
+        cells.extend(per_run.iter().map(|m| match f(m) {
+            Some(v) if v != 0.0 && v.abs() < 1e-2 => format!("{v:.3e}"),
+            v => fmt(v),
+        }));
+        cells.push(String::new());
+        cells
+    };
+    let first_jump = |m: &Value| m["zone_edges"].get(0).and_then(|e| e["jump_rho_g_l"].as_f64());
+    let rows = vec![
+        row("kinetic energy at the end [J/m]", &|m| m["kinetic_energy_end"].as_f64()),
+        row("kinetic energy end / peak", &|m| m["kinetic_energy_end_over_peak"].as_f64()),
+        row("surface height h [m]", &|m| m["surface_height"].as_f64()),
+        row("pressure jump at the first zone edge [ρgL]", &first_jump),
+    ];
+    report.table = table(runs, rows);
+    Ok(per_run)
+}
