@@ -1243,6 +1243,7 @@ impl Case {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use mrmps::Kind;
 
     const GOOD: &str = r#"name = "t"
 [geometry]
@@ -1282,6 +1283,99 @@ size = 0.1
         parse(text, overrides).expect_err("must be refused").0
     }
 
+    /// GOOD with a fine zone over the lower 0.2 m.
+    fn zoned(zone: &str) -> String {
+        GOOD.replace("[time]", &format!("[[geometry.zones]]\n{zone}\n\n[time]"))
+    }
+
+    #[test]
+    fn zones_make_two_sizes_with_fine_walls_and_deep_enough_dummies() {
+        let l = parse(
+            &zoned("origin = [0.0, 0.0]\nsize = [1.0, 0.2]\nspacing = 0.05"),
+            &[],
+        )
+        .expect("zoned case");
+        assert!(l.warnings.is_empty(), "{:?}", l.warnings);
+        let c = &l.case;
+        assert!(c.is_multi_resolution());
+        assert_eq!(c.wall_spacing(), 0.05);
+        // Coarse fluid (0.1) beside 0.05 walls: ((4·0.1 + 4·0.05)/2 − 0.05 +
+        // 0.025)/0.05 = 5.5 → 6 dummy layers; one size would need 4.
+        assert_eq!(c.dummy_layers(), 6);
+        let p = c.particles();
+        let fine = (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::Fluid && p.spacing[i] == 0.05)
+            .count();
+        let coarse = (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::Fluid && p.spacing[i] == 0.1)
+            .count();
+        assert_eq!((fine, coarse), (20 * 4, 10 * 3));
+        assert!((0..p.len()).all(|i| p.kind[i] == Kind::Fluid || p.spacing[i] == 0.05));
+        // --spacing-scale scales every size.
+        let o: Vec<String> = Vec::new();
+        let scaled = parse_str(
+            &zoned("origin = [0.0, 0.0]\nsize = [1.0, 0.2]\nspacing = 0.05"),
+            "case.toml",
+            &o,
+            0.5,
+        )
+        .expect("scaled")
+        .case;
+        assert_eq!(scaled.geometry.zones[0].spacing, 0.025);
+        assert_eq!(scaled.wall_spacing(), 0.025);
+    }
+
+    #[test]
+    fn bad_zones_are_refused_or_warned_about() {
+        let e = err(
+            &zoned("origin = [0.0, 0.0]\nsize = [1.0, 0.2]\nspacing = -0.05"),
+            &[],
+        );
+        assert!(
+            e.contains("geometry.zones[0].spacing") && e.contains("positive"),
+            "{e}"
+        );
+        let e = err(
+            &zoned("origin = [0.0, 0.0]\nsize = [1.0, 0.2]\nspacing = 0.001"),
+            &[],
+        );
+        assert!(
+            e.contains("geometry.zones[0].spacing") && e.contains("at most 16"),
+            "{e}"
+        );
+        let e = err(
+            &zoned("origin = [0.0, 0.0]\nsize = [1.0, -0.2]\nspacing = 0.05"),
+            &[],
+        );
+        assert!(e.contains("geometry.zones[0].size"), "{e}");
+        let e = err(
+            &zoned("origin = [0.0, 0.0]\nsize = [1.0, 0.2]\nspacing = 0.05"),
+            &["geometry.wall_spacing=0"],
+        );
+        assert!(e.contains("geometry.wall_spacing"), "{e}");
+        // A zone edge half-way through a coarse row (0.25 m): fine and coarse
+        // particles overlap there. (An edge at 0.23 m tiles: the fine lattice
+        // stops at 0.2 m, where the coarse rows begin.)
+        let l = parse(
+            &zoned("origin = [0.0, 0.0]\nsize = [1.0, 0.25]\nspacing = 0.05"),
+            &[],
+        )
+        .expect("runs");
+        assert!(
+            l.warnings
+                .iter()
+                .any(|w| w.contains("geometry.fluid[0]") && w.contains("do not tile")),
+            "{:?}",
+            l.warnings
+        );
+        // Too few dummy layers for the pair radius of coarse fluid and fine walls.
+        let e = err(
+            &zoned("origin = [0.0, 0.0]\nsize = [1.0, 0.2]\nspacing = 0.05"),
+            &["geometry.dummy_layers=4"],
+        );
+        assert!(e.contains("geometry.dummy_layers"), "{e}");
+    }
+
     #[test]
     fn wall_sensors_find_the_walls_on_the_tank_lines() {
         // Width 10.4 spacings: the right wall still sits at w + L/2.
@@ -1297,7 +1391,13 @@ size = 0.1
     fn the_good_case_and_the_shipped_cases_pass() {
         let l = parse(GOOD, &[]).expect("good case");
         assert!(l.warnings.is_empty(), "{:?}", l.warnings);
-        for name in ["hydrostatic_a1", "dam_break_single", "dam_break_ko"] {
+        for name in [
+            "hydrostatic_a1",
+            "hydrostatic_a2",
+            "dam_break_single",
+            "dam_break_multi",
+            "dam_break_ko",
+        ] {
             let path = Path::new(env!("CARGO_MANIFEST_DIR"))
                 .join("../../cases")
                 .join(format!("{name}.toml"));

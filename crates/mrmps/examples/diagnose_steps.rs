@@ -37,7 +37,10 @@ fn main() {
     let solver: SolverParams = table(&case, "solver");
     let time: TimeParams = table(&case, "time");
     let domain = [[-1e3, -1e3], [1e3, 1e3]];
-    let mut sim = ck.state.restore(physics, solver, time, domain).expect("restore");
+    let mut sim = ck
+        .state
+        .restore(physics, solver, time, domain)
+        .expect("restore");
     let rho = sim.physics.density;
     let ke_of = |p: &mrmps::Particles, i: usize| {
         0.5 * p.mass(i, rho) * (p.vel[i][0].powi(2) + p.vel[i][1].powi(2))

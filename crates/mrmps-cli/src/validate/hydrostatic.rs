@@ -55,7 +55,12 @@ fn surface_height(f: &LastFluid) -> f64 {
 }
 
 /// Mean of (p − ρg(h − y)) over the particles with `keep(y, spacing)`.
-fn mean_deviation(f: &LastFluid, rho_g: f64, h: f64, keep: impl Fn(f64, f64) -> bool) -> Option<f64> {
+fn mean_deviation(
+    f: &LastFluid,
+    rho_g: f64,
+    h: f64,
+    keep: impl Fn(f64, f64) -> bool,
+) -> Option<f64> {
     let v: Vec<f64> = f
         .particles
         .iter()
@@ -66,7 +71,11 @@ fn mean_deviation(f: &LastFluid, rho_g: f64, h: f64, keep: impl Fn(f64, f64) -> 
 }
 
 /// The plots and metrics of the still tank.
-pub(super) fn hydrostatic(runs: &[Run], out: &Path, report: &mut Report) -> Result<Vec<Value>, Error> {
+pub(super) fn hydrostatic(
+    runs: &[Run],
+    out: &Path,
+    report: &mut Report,
+) -> Result<Vec<Value>, Error> {
     let mut ke_series = Vec::new();
     let mut profile_series = Vec::new();
     let mut deviation_series = Vec::new();
@@ -79,7 +88,9 @@ pub(super) fn hydrostatic(runs: &[Run], out: &Path, report: &mut Report) -> Resu
         // Binned profile.
         let mut bins = vec![(0.0, 0.0, 0usize); BINS];
         for &(y, p, _) in &fluid.particles {
-            let b = ((y / h) * BINS as f64).floor().clamp(0.0, (BINS - 1) as f64) as usize;
+            let b = ((y / h) * BINS as f64)
+                .floor()
+                .clamp(0.0, (BINS - 1) as f64) as usize;
             bins[b].0 += y;
             bins[b].1 += p;
             bins[b].2 += 1;
@@ -91,7 +102,10 @@ pub(super) fn hydrostatic(runs: &[Run], out: &Path, report: &mut Report) -> Resu
             .collect();
         profile_series.push(markers(
             r.label.clone(),
-            binned.iter().map(|&(y, p)| (p / (rho_g * h), y / h)).collect(),
+            binned
+                .iter()
+                .map(|&(y, p)| (p / (rho_g * h), y / h))
+                .collect(),
         ));
         deviation_series.push(line(
             r.label.clone(),
@@ -104,9 +118,14 @@ pub(super) fn hydrostatic(runs: &[Run], out: &Path, report: &mut Report) -> Resu
         if let Some(k) = &ke {
             ke_series.push(line(r.label.clone(), k.clone()));
         } else {
-            report.notes.push(format!("{}: no column `kinetic_energy`", r.ts_path.display()));
+            report.notes.push(format!(
+                "{}: no column `kinetic_energy`",
+                r.ts_path.display()
+            ));
         }
-        let ke_peak = ke.as_ref().map(|k| k.iter().map(|p| p.1).fold(0.0, f64::max));
+        let ke_peak = ke
+            .as_ref()
+            .map(|k| k.iter().map(|p| p.1).fold(0.0, f64::max));
         let ke_end = ke.as_ref().and_then(|k| k.last().map(|p| p.1));
         // Jumps across the zone edges inside the water: the mean deviation in a
         // band above minus the band below, in Pa and in ρ g L_min.
@@ -115,8 +134,12 @@ pub(super) fn hydrostatic(runs: &[Run], out: &Path, report: &mut Report) -> Resu
             .into_iter()
             .filter(|&y0| y0 > 0.0 && y0 < h)
             .map(|y0| {
-                let below = mean_deviation(&fluid, rho_g, h, |y, s| y < y0 && y > y0 - JUMP_BAND_SPACINGS * s);
-                let above = mean_deviation(&fluid, rho_g, h, |y, s| y > y0 && y < y0 + JUMP_BAND_SPACINGS * s);
+                let below = mean_deviation(&fluid, rho_g, h, |y, s| {
+                    y < y0 && y > y0 - JUMP_BAND_SPACINGS * s
+                });
+                let above = mean_deviation(&fluid, rho_g, h, |y, s| {
+                    y > y0 && y < y0 + JUMP_BAND_SPACINGS * s
+                });
                 let jump = below.zip(above).map(|(b, a)| a - b);
                 json!({
                     "y": y0,
@@ -185,10 +208,18 @@ pub(super) fn hydrostatic(runs: &[Run], out: &Path, report: &mut Report) -> Resu
         cells.push(String::new());
         cells
     };
-    let first_jump = |m: &Value| m["zone_edges"].get(0).and_then(|e| e["jump_rho_g_l"].as_f64());
+    let first_jump = |m: &Value| {
+        m["zone_edges"]
+            .get(0)
+            .and_then(|e| e["jump_rho_g_l"].as_f64())
+    };
     let rows = vec![
-        row("kinetic energy at the end [J/m]", &|m| m["kinetic_energy_end"].as_f64()),
-        row("kinetic energy end / peak", &|m| m["kinetic_energy_end_over_peak"].as_f64()),
+        row("kinetic energy at the end [J/m]", &|m| {
+            m["kinetic_energy_end"].as_f64()
+        }),
+        row("kinetic energy end / peak", &|m| {
+            m["kinetic_energy_end_over_peak"].as_f64()
+        }),
         row("surface height h [m]", &|m| m["surface_height"].as_f64()),
         row("pressure jump at the first zone edge [ρgL]", &first_jump),
     ];

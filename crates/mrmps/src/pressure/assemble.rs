@@ -285,4 +285,66 @@ mod tests {
             assert_eq!(has, p.kind[i] != Kind::Dummy && !surface[i]);
         }
     }
+
+    #[test]
+    fn two_size_matrix_is_symmetric_only_after_row_scaling() {
+        use crate::geometry::{fill_block_zoned, Zone};
+        use crate::params::PairWeighting;
+        let mut p = Particles::default();
+        fill_block_zoned(
+            &mut p,
+            &FluidBlock {
+                origin: [0.0, 0.0],
+                size: [0.8, 0.8],
+            },
+            0.1,
+            &[Zone {
+                origin: [0.0, 0.0],
+                size: [0.8, 0.4],
+                spacing: 0.05,
+            }],
+        );
+        add_tank_walls(
+            &mut p,
+            &Tank {
+                width: 0.8,
+                height: 1.0,
+            },
+            0.05,
+            9,
+        );
+        for w in [PairWeighting::Paper, PairWeighting::Consistent] {
+            let res = Resolution::new(KernelKind::Zhang2012, &p.spacing, 2.1, 4.0, w);
+            let class = res.classify(&p.spacing);
+            let radii: Vec<f64> = res.sizes.iter().map(|s| s.re_lap).collect();
+            let list = neighbors::build_by_size(&p.pos, &class, &radii);
+            let surface: Vec<bool> = p.pos.iter().map(|q| q[1] > 0.7).collect();
+            let source = vec![1.0; p.len()];
+            let c = PpeCoefficients {
+                pairs: res.bind(&class),
+                compressibility_diagonal: 0.0,
+            };
+            let sys = assemble_ppe(&p.pos, &p.kind, &surface, &list, &source, &c);
+            // Exactly symmetric: the shared entry of each pair of sizes.
+            assert_eq!(sys.matrix.asymmetry(), 0.0, "{w:?}");
+            // Undo the row scaling: the Laplacian of eq. 17 itself is not symmetric.
+            let mut unscaled = sys.matrix.clone();
+            for (u, &i) in sys.particle_of.iter().enumerate() {
+                let s = c.pairs.row_scale(i as usize);
+                for k in unscaled.row_start[u]..unscaled.row_start[u + 1] {
+                    unscaled.val[k] /= s;
+                }
+            }
+            // (Relative to the largest entry, a diagonal: 0.05 for both weightings.)
+            assert!(
+                unscaled.asymmetry() > 0.01,
+                "{w:?}: {}",
+                unscaled.asymmetry()
+            );
+            // And CG solves it.
+            let mut x = vec![0.0; sys.rhs.len()];
+            let stats = solve_pcg(&sys.matrix, &sys.rhs, &mut x, 1e-10, 10_000);
+            assert!(stats.converged, "{w:?}");
+        }
+    }
 }
