@@ -14,6 +14,17 @@ const BINS: usize = 50;
 /// spacings of the particles on that side.
 const JUMP_BAND_SPACINGS: f64 = 3.0;
 
+/// One line plot of the still-tank validation.
+struct Plot {
+    file: &'static str,
+    title: &'static str,
+    x: &'static str,
+    y: &'static str,
+    series: Vec<Series>,
+    log_y: bool,
+    legend: LegendCorner,
+}
+
 /// The fluid of a run's last frame: (y, pressure, spacing) and the time.
 struct LastFluid {
     time: f64,
@@ -161,41 +172,45 @@ pub(super) fn hydrostatic(
     }
     let mut exact = profile_series.clone();
     exact.push(line("ρ g (h − y)", vec![(0.0, 1.0), (1.0, 0.0)]));
-    let plots: [(&str, &str, &str, &str, Vec<Series>, bool, LegendCorner); 3] = [
-        (
-            "kinetic_energy.png",
-            "Kinetic energy of the fluid",
-            "t [s]",
-            "kinetic energy [J/m]",
-            ke_series,
-            true,
-            LegendCorner::UpperRight,
-        ),
-        (
-            "pressure_profile.png",
-            "Pressure against depth (last frame, 50 depth bins)",
-            "p / (ρ g h)",
-            "y / h",
-            exact,
-            false,
-            LegendCorner::UpperRight,
-        ),
-        (
-            "pressure_deviation.png",
-            "Pressure minus ρ g (h − y), binned (last frame)",
-            "y [m]",
-            "(p − ρ g (h − y)) / (ρ g L_min)",
-            deviation_series,
-            false,
-            LegendCorner::LowerLeft,
-        ),
+    let plots = [
+        Plot {
+            file: "kinetic_energy.png",
+            title: "Kinetic energy of the fluid",
+            x: "t [s]",
+            y: "kinetic energy [J/m]",
+            series: ke_series,
+            log_y: true,
+            legend: LegendCorner::UpperRight,
+        },
+        Plot {
+            file: "pressure_profile.png",
+            title: "Pressure against depth (last frame, 50 depth bins)",
+            x: "p / (ρ g h)",
+            y: "y / h",
+            series: exact,
+            log_y: false,
+            legend: LegendCorner::UpperRight,
+        },
+        Plot {
+            file: "pressure_deviation.png",
+            title: "Pressure minus ρ g (h − y), binned (last frame)",
+            x: "y [m]",
+            y: "(p − ρ g (h − y)) / (ρ g L_min)",
+            series: deviation_series,
+            log_y: false,
+            legend: LegendCorner::LowerLeft,
+        },
     ];
-    for (file, title, x, y, series, log_y, legend) in plots {
-        if series.is_empty() {
+    for plot in plots {
+        if plot.series.is_empty() {
             continue;
         }
-        let path = out.join(file);
-        line_plot_with(&path, title, x, y, &series, &LineOptions { log_y, legend })
+        let path = out.join(plot.file);
+        let options = LineOptions {
+            log_y: plot.log_y,
+            legend: plot.legend,
+        };
+        line_plot_with(&path, plot.title, plot.x, plot.y, &plot.series, &options)
             .map_err(Error::Io)?;
         report.files.push(path);
     }
