@@ -1300,7 +1300,8 @@ mod tests {
         assert_eq!(detect_kind(3.23, 1.2, 0.601), Some(Kind::DamBreak));
         assert_eq!(detect_kind(0.4, 0.1, 0.2), Some(Kind::Ko));
         assert_eq!(detect_kind(1.0, 0.25, 0.5), Some(Kind::Ko));
-        assert_eq!(detect_kind(1.0, 1.0, 1.0), None);
+        assert_eq!(detect_kind(1.0, 1.0, 1.0), Some(Kind::Hydrostatic));
+        assert_eq!(detect_kind(2.0, 1.0, 1.0), None);
         assert_eq!(detect_kind(3.22, 1.2, 0.5), None);
         assert_eq!(detect_kind(3.0, 0.0, 0.5), None);
     }
@@ -1581,10 +1582,14 @@ mod tests {
         let err = validate(&opts).unwrap_err();
         assert_eq!(err.exit_code(), 2);
         assert!(err.to_string().contains("timeseries.csv"), "{err}");
-        fs::write(dir.join("case.toml"), case_toml("x", 1.0, 0.01, [1.0, 1.0])).expect("case");
+        fs::write(dir.join("case.toml"), case_toml("x", 2.0, 0.01, [1.0, 1.0])).expect("case");
         fs::write(dir.join("timeseries.csv"), "t,front_x\n0,1\n").expect("ts");
         let err = validate(&opts).unwrap_err();
         assert!(err.to_string().contains("pass --kind"), "{err}");
+        // A still tank without frames: the error names frames.pvd.
+        fs::write(dir.join("case.toml"), case_toml("x", 1.0, 0.01, [1.0, 1.0])).expect("case");
+        let err = validate(&opts).unwrap_err();
+        assert!(err.to_string().contains("frames.pvd"), "{err}");
         clean_up(&dir);
     }
 }

@@ -317,6 +317,18 @@ impl Default for SolverParams {
     }
 }
 
+/// The length in the Courant condition of a run with several particle sizes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum CourantSpacing {
+    /// Δt = C L_min / max |u|: no particle moves more than C finest spacings.
+    #[default]
+    Finest,
+    /// Δt = C min (L_i / |u_i|): each particle moves at most C of its own
+    /// spacings (a coarse particle may then cross C·L_i/L_min fine spacings).
+    Own,
+}
+
 /// Time stepping.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -331,6 +343,8 @@ pub struct TimeParams {
     /// cross the skin in one step, so it may not exceed 0.5. Set it equal to
     /// `courant` for the classic rule over all particles.
     pub courant_isolated: f64,
+    /// Which spacing the Courant numbers use with particles of several sizes.
+    pub courant_spacing: CourantSpacing,
     /// Largest time step [s]; when absent, C·L_min/√(2 g H) with H the highest fluid particle.
     pub dt_max: Option<f64>,
     /// A step shorter than this stops the run as unstable [s].
@@ -347,6 +361,7 @@ impl Default for TimeParams {
             end: 1.0,
             courant: 0.2,
             courant_isolated: 0.5,
+            courant_spacing: CourantSpacing::Finest,
             dt_max: None,
             dt_min: 1e-7,
             output_interval: 0.01,

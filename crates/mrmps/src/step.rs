@@ -14,8 +14,8 @@ use crate::neighbors::{self, NeighborList};
 use crate::operators::correction::{self, inverse_moment_matrices};
 use crate::operators::{divergence, laplacian_vector, number_density, pressure_gradient};
 use crate::params::{
-    DensityTermStep, DummyPressure, GradientCorrection, LeavePolicy, Physics, SolverParams,
-    StabilizerStage, TimeParams,
+    CourantSpacing, DensityTermStep, DummyPressure, GradientCorrection, LeavePolicy, Physics,
+    SolverParams, StabilizerStage, TimeParams,
 };
 use crate::particles::{Kind, Particles};
 use crate::pressure::assemble::PpeCoefficients;
@@ -439,15 +439,23 @@ impl Simulation {
     }
 
     /// Largest fluid speed among the particles with a neighbour in `short` and
-    /// among those without (isolated spray).
+    /// among those without (isolated spray); with `courant_spacing = Own` each
+    /// speed is scaled by L_min/L_i first.
     fn max_speeds(&self, short: &NeighborList) -> (f64, f64) {
         let p = &self.particles;
+        let own = self.time_params.courant_spacing == CourantSpacing::Own
+            && !self.resolution.is_uniform();
         let (mut bulk, mut isolated) = (0.0f64, 0.0f64);
         for i in 0..p.len() {
             if p.kind[i] != Kind::Fluid {
                 continue;
             }
-            let u = (p.vel[i][0] * p.vel[i][0] + p.vel[i][1] * p.vel[i][1]).sqrt();
+            let mut u = (p.vel[i][0] * p.vel[i][0] + p.vel[i][1] * p.vel[i][1]).sqrt();
+            if own {
+                // The speed that moves the finest spacing in the time this one
+                // moves its own.
+                u *= self.min_spacing() / p.spacing[i];
+            }
             if !short.of(i).is_empty() {
                 bulk = bulk.max(u);
             } else {
