@@ -642,6 +642,8 @@ struct DamBreakMetrics {
     p1_plateau: Option<f64>,
     p1_peak: Option<f64>,
     p1_rms: Option<f64>,
+    /// RMS of this run's smoothed P1 minus the first run's, t* in [2, 7].
+    p1_rms_vs_first: Option<f64>,
     h1_arrival: Option<f64>,
     h1_t0: Option<f64>,
 }
@@ -683,10 +685,21 @@ fn pair(simulation: Option<f64>, experiment: Option<f64>) -> Value {
 
 fn dam_break(runs: &[Run], out: &Path, report: &mut Report) -> Result<Vec<Value>, Error> {
     let exp = Experiment::new();
-    let m: Vec<DamBreakMetrics> = runs
+    let mut m: Vec<DamBreakMetrics> = runs
         .iter()
         .map(|r| dam_break_metrics(r, &exp, &mut report.notes))
         .collect();
+    // The smoothed P1 of each run against the first run's (e.g. multi against single).
+    let smooth_p1 = |r: &Run| {
+        r.series("P1")
+            .map(|p| moving_average(&p_star(r, &p), SMOOTH_WIDTH))
+    };
+    if let Some(first) = smooth_p1(&runs[0]) {
+        for (r, mr) in runs.iter().zip(m.iter_mut()).skip(1) {
+            mr.p1_rms_vs_first =
+                smooth_p1(r).and_then(|s| rms_in_window(&s, &first, RMS_WINDOW.0, RMS_WINDOW.1));
+        }
+    }
     dam_break_front(runs, out, report)?;
     dam_break_pressure(runs, out, report, "P1")?;
     dam_break_pressure(runs, out, report, "P2")?;
@@ -704,6 +717,7 @@ fn dam_break(runs: &[Run], out: &Path, report: &mut Report) -> Result<Vec<Value>
                 "p1_plateau_mean": pair(m.p1_plateau, exp.p1_plateau),
                 "p1_second_peak_t_star": pair(m.p1_peak, exp.p1_peak),
                 "p1_rms_error": m.p1_rms,
+                "p1_rms_vs_first_run": m.p1_rms_vs_first,
                 "h1_arrival_s": { "simulation": m.h1_arrival, "experiment_raw": exp.h1_arrival_raw },
                 "h1_t0_aligned_s": m.h1_t0,
                 "h1_t0_fixed_s": refdata::ZHOU_T0_FIXED,
@@ -1033,6 +1047,11 @@ fn dam_break_table(runs: &[Run], m: &[DamBreakMetrics], exp: &Experiment) -> Str
             Some(exp.p1_peak),
         ),
         row("P1 RMS smoothed - exp., t* in [2, 7]", &|m| m.p1_rms, None),
+        row(
+            "P1 RMS smoothed - run [1], t* in [2, 7]",
+            &|m| m.p1_rms_vs_first,
+            None,
+        ),
         row(
             "H1 first >= 0.02 m, t [s] (exp.: raw axis)",
             &|m| m.h1_arrival,
