@@ -411,6 +411,9 @@ struct Field<'a> {
     positions: &'a [[f64; 2]],
     values: &'a [f64],
     grey: &'a [[f64; 2]],
+    /// Marker sizes of the coloured particles (their spacings); `None`: from
+    /// the nearest-neighbour distances.
+    sizes: Option<&'a [f64]>,
 }
 
 /// Writes a PNG scatter plot of particles at `positions` coloured by
@@ -435,6 +438,7 @@ pub fn field_plot(
         positions,
         values,
         grey: &[],
+        sizes: None,
     };
     draw_field(path, title, &field, value_label, range)
 }
@@ -454,6 +458,7 @@ pub fn field_plot_with_grey(
         positions,
         values,
         grey,
+        sizes: None,
     };
     draw_field(path, title, &field, value_label, range)
 }
@@ -506,12 +511,13 @@ struct Markers {
 impl Markers {
     fn new(field: &Field) -> Self {
         let finite = |p: &[f64; 2]| p[0].is_finite() && p[1].is_finite();
-        let coloured: Vec<([f64; 2], f64)> = field
+        let coloured: Vec<([f64; 2], f64, Option<f64>)> = field
             .positions
             .iter()
             .zip(field.values)
-            .filter(|(p, _)| finite(p))
-            .map(|(p, v)| (*p, *v))
+            .enumerate()
+            .filter(|(_, (p, _))| finite(p))
+            .map(|(i, (p, v))| (*p, *v, field.sizes.map(|s| s[i])))
             .collect();
         let grey: Vec<[f64; 2]> = field.grey.iter().copied().filter(finite).collect();
         let all: Vec<[f64; 2]> = coloured
@@ -526,7 +532,7 @@ impl Markers {
             coloured: coloured
                 .iter()
                 .zip(sc)
-                .map(|(c, s)| (c.0, c.1, *s))
+                .map(|(c, s)| (c.0, c.1, c.2.unwrap_or(*s)))
                 .collect(),
             grey: grey.into_iter().zip(sg.iter().copied()).collect(),
             bounds,
@@ -1170,6 +1176,7 @@ fn plot_pressure(out_dir: &Path, frame: &Frame) -> Result<PathBuf, String> {
         positions: &positions,
         values: &values,
         grey: &grey,
+        sizes: None,
     };
     let path = out_dir.join("pressure_field.png");
     let title = format!("Pressure at t = {} s", format_general(&frame.time));
@@ -1201,6 +1208,7 @@ fn plot_particle_sizes(out_dir: &Path, frame: &Frame) -> Result<Option<PathBuf>,
         positions: &frame.data.positions,
         values: &mm,
         grey: &[],
+        sizes: Some(&spacing),
     };
     let path = out_dir.join("particle_sizes.png");
     let title = format!("Particle spacing at t = {} s", format_general(&frame.time));
