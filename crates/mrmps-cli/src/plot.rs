@@ -444,13 +444,17 @@ pub fn field_plot(
 }
 
 /// [`field_plot`] plus `grey` particles (walls, dummies) drawn small and
-/// grey under the coloured ones; they count for the plot's extent.
+/// grey under the coloured ones; they count for the plot's extent. `sizes`
+/// gives the coloured particles' marker sizes (their spacings); `None` sizes
+/// them by their nearest-neighbour distances.
+#[allow(clippy::too_many_arguments)]
 pub fn field_plot_with_grey(
     path: &Path,
     title: &str,
     positions: &[[f64; 2]],
     values: &[f64],
     grey: &[[f64; 2]],
+    sizes: Option<&[f64]>,
     value_label: &str,
     range: Option<(f64, f64)>,
 ) -> Result<(), String> {
@@ -458,7 +462,7 @@ pub fn field_plot_with_grey(
         positions,
         values,
         grey,
-        sizes: None,
+        sizes,
     };
     draw_field(path, title, &field, value_label, range)
 }

@@ -993,12 +993,16 @@ fn snapshot(run: &Run, target: f64, out: &Path, report: &mut Report) -> Result<(
         return Ok(());
     };
     let kind = scalars("kind").unwrap_or_else(|| vec![0.0; n]);
+    let spacing = scalars("spacing");
     let ps = run.p_scale();
-    let (mut pos, mut val, mut grey) = (Vec::new(), Vec::new(), Vec::new());
-    for ((q, p), k) in data.positions.iter().zip(&pressure).zip(&kind) {
+    let (mut pos, mut val, mut grey, mut sizes) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for (i, ((q, p), k)) in data.positions.iter().zip(&pressure).zip(&kind).enumerate() {
         if *k == 0.0 {
             pos.push(*q);
             val.push(p / ps);
+            if let Some(s) = &spacing {
+                sizes.push(s[i]);
+            }
         } else {
             grey.push(*q);
         }
@@ -1014,6 +1018,7 @@ fn snapshot(run: &Run, target: f64, out: &Path, report: &mut Report) -> Result<(
         &pos,
         &val,
         &grey,
+        spacing.is_some().then_some(sizes.as_slice()),
         "p / (ρ g H)",
         Some((0.0, 1.0)),
     )

@@ -25,13 +25,17 @@ fn main() {
     let mut case: toml::Table = ck.case_toml.parse().expect("case");
     for kv in &args[3..] {
         let (k, v) = kv.split_once('=').expect("KEY=VALUE");
-        let (section, key) = k.split_once('.').expect("section.key");
         let value: toml::Value = format!("x = {v}").parse::<toml::Table>().unwrap()["x"].clone();
-        case.entry(section)
-            .or_insert(toml::Value::Table(Default::default()))
-            .as_table_mut()
-            .unwrap()
-            .insert(key.to_string(), value);
+        let path: Vec<&str> = k.split('.').collect();
+        let mut t = &mut case;
+        for part in &path[..path.len() - 1] {
+            t = t
+                .entry(part.to_string())
+                .or_insert(toml::Value::Table(Default::default()))
+                .as_table_mut()
+                .expect("a table");
+        }
+        t.insert(path[path.len() - 1].to_string(), value);
     }
     let physics: Physics = table(&case, "physics");
     let solver: SolverParams = table(&case, "solver");
@@ -45,7 +49,39 @@ fn main() {
     let ke_of = |p: &mrmps::Particles, i: usize| {
         0.5 * p.mass(i, rho) * (p.vel[i][0].powi(2) + p.vel[i][1].powi(2))
     };
+    // REGION=x0,x1,y0,y1 prints the fluid pressure there at every step instead.
+    let region: Option<Vec<f64>> = std::env::var("REGION").ok().map(|r| {
+        r.split(',')
+            .map(|v| v.parse().expect("REGION=x0,x1,y0,y1"))
+            .collect()
+    });
     for _ in 0..steps {
+        if let Some(b) = &region {
+            let report = sim.step().expect("step");
+            let p = &sim.particles;
+            let inside: Vec<usize> = (0..p.len())
+                .filter(|&i| {
+                    let q = p.pos[i];
+                    p.kind[i] == Kind::Fluid
+                        && q[0] > b[0]
+                        && q[0] < b[1]
+                        && q[1] > b[2]
+                        && q[1] < b[3]
+                })
+                .collect();
+            let zero = inside.iter().filter(|&&i| p.pressure[i] == 0.0).count();
+            let mean =
+                inside.iter().map(|&i| p.pressure[i]).sum::<f64>() / inside.len().max(1) as f64;
+            println!(
+                "t {:.5} dt {:.2e} region: {} fluid, {:.0} % at p = 0, mean p {mean:.0} Pa; PPE its {}",
+                sim.time,
+                report.dt,
+                inside.len(),
+                100.0 * zero as f64 / inside.len().max(1) as f64,
+                report.ppe.iterations
+            );
+            continue;
+        }
         let before = sim.particles.clone();
         let ke0 = before.kinetic_energy(rho);
         let report = match sim.step() {
