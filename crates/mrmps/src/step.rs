@@ -705,6 +705,42 @@ mod tests {
     }
 
     #[test]
+    fn courant_spacing_own_lets_a_coarse_drop_move_its_own_spacing() {
+        // A fine still tank (spacing L) and one coarse drop (2L) far above it,
+        // rising at 10 m/s: "finest" limits the step to 0.5·L/u, "own" to
+        // 0.5·2L/u.
+        let build = |courant_spacing: CourantSpacing| {
+            let mut drop = 0;
+            // The walls end at 0.5 m: the drop has no neighbour within its
+            // radius 2.1·2L + L.
+            let mut sim = tank(
+                0.3,
+                0.5,
+                3.0,
+                |p| {
+                    drop = p.len();
+                    p.push([0.15, 1.5], Kind::Fluid, 2.0 * L);
+                    p.vel[drop] = [0.0, 10.0];
+                },
+                SolverParams::default(),
+                TimeParams {
+                    dt_max: Some(1e-2),
+                    courant_spacing,
+                    ..TimeParams::default()
+                },
+            );
+            sim.step().unwrap();
+            (sim.dt, sim.particles.vel[drop][1].abs())
+        };
+        let (dt, u) = build(CourantSpacing::Finest);
+        let want = 0.5 * L / u;
+        assert!((dt - want).abs() < 1e-12 * dt, "finest: {dt} vs {want}");
+        let (dt, u) = build(CourantSpacing::Own);
+        let want = 0.5 * 2.0 * L / u;
+        assert!((dt - want).abs() < 1e-12 * dt, "own: {dt} vs {want}");
+    }
+
+    #[test]
     fn the_density_term_takes_the_current_step_or_the_ceiling() {
         // γ = 1 leaves only the density-error term of eq. 11, so the solved
         // pressure is proportional to 1/Δt_density²: with a step ten times below
