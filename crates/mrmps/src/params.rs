@@ -41,6 +41,22 @@ pub enum GradientForm {
     PMin,
 }
 
+/// Where `clamp_negative_pressure` sets negative pressures to zero.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ClampScope {
+    /// Every particle.
+    Everywhere,
+    /// Only particles with a free-surface particle within r_e,ij (and the
+    /// dummies of their wall particles), where a negative pressure would pull
+    /// the surface apart. In the bulk a negative answer of the PPE is a
+    /// correction: clamping it there sets up a period-two oscillation, one step
+    /// zero and the next about twice the hydrostatic pressure, over whole
+    /// regions of a dam break (docs/VALIDATION.md, "the negative-pressure clamp").
+    #[default]
+    NearSurface,
+}
+
 /// First-order correction of the pressure gradient (operators/correction.rs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
@@ -266,6 +282,8 @@ pub struct SolverParams {
     pub surface_beta_high: f64,
     /// Clamp negative pressures to zero before the gradient.
     pub clamp_negative_pressure: bool,
+    /// Where the clamp acts.
+    pub clamp_scope: ClampScope,
     /// Dummy pressure in the gradient.
     pub dummy_pressure: DummyPressure,
     /// Quasi-compressibility κ [1/Pa] added to the PPE diagonal as ρκ/Δt² (0: off).
@@ -304,6 +322,7 @@ impl Default for SolverParams {
             surface_beta_low: 0.8,
             surface_beta_high: 0.97,
             clamp_negative_pressure: true,
+            clamp_scope: ClampScope::NearSurface,
             dummy_pressure: DummyPressure::Mirrored,
             compressibility: 0.0,
             ppe_tolerance: 1e-8,

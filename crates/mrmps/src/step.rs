@@ -14,15 +14,15 @@ use crate::neighbors::{self, NeighborList};
 use crate::operators::correction::{self, inverse_moment_matrices};
 use crate::operators::{divergence, laplacian_vector, number_density, pressure_gradient};
 use crate::params::{
-    CourantSpacing, DensityTermStep, DummyPressure, GradientCorrection, LeavePolicy, Physics,
-    SolverParams, StabilizerStage, TimeParams,
+    ClampScope, CourantSpacing, DensityTermStep, DummyPressure, GradientCorrection, LeavePolicy,
+    Physics, SolverParams, StabilizerStage, TimeParams,
 };
 use crate::particles::{Kind, Particles};
 use crate::pressure::assemble::PpeCoefficients;
 use crate::pressure::{assemble_ppe, solve_pcg_with, Preconditioning, SolveStats};
 use crate::resolution::{Pairs, Resolution, MAX_SIZES};
 use crate::stabilizers::{collide, pair_stabilizer_acceleration, shift_displacements, ShiftInputs};
-use crate::surface::{asymmetry, SurfaceTest};
+use crate::surface::{asymmetry, near_surface, SurfaceTest};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -337,13 +337,18 @@ impl Simulation {
         }
 
         // Pressure: solved values, zero on the surface, clamp, dummies mirror their wall.
+        let clamp: Vec<bool> = match (self.solver.clamp_negative_pressure, self.solver.clamp_scope)
+        {
+            (false, _) => vec![false; p.len()],
+            (true, ClampScope::Everywhere) => vec![true; p.len()],
+            (true, ClampScope::NearSurface) => {
+                near_surface(&pos_star, short, &pairs, &free_surface)
+            }
+        };
         let mut pressure = vec![0.0; p.len()];
         for (u, &i) in system.particle_of.iter().enumerate() {
-            pressure[i as usize] = if self.solver.clamp_negative_pressure {
-                x[u].max(0.0)
-            } else {
-                x[u]
-            };
+            let i = i as usize;
+            pressure[i] = if clamp[i] { x[u].max(0.0) } else { x[u] };
         }
         for i in 0..p.len() {
             let w = p.wall_ref[i];
@@ -352,7 +357,7 @@ impl Simulation {
                 let hydro =
                     rho * (g[0] * (p.pos[i][0] - p.pos[w][0]) + g[1] * (p.pos[i][1] - p.pos[w][1]));
                 pressure[i] = pressure[w] + hydro;
-                if self.solver.clamp_negative_pressure {
+                if clamp[w] {
                     pressure[i] = pressure[i].max(0.0);
                 }
             }

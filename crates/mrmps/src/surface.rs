@@ -66,6 +66,26 @@ impl SurfaceTest {
     }
 }
 
+/// Particles that are on the free surface or have a free-surface particle
+/// within their pair radius r_e,ij.
+pub fn near_surface(
+    pos: &[[f64; 2]],
+    list: &NeighborList,
+    pairs: &Pairs,
+    free_surface: &[bool],
+) -> Vec<bool> {
+    (0..pos.len())
+        .into_par_iter()
+        .map(|i| {
+            free_surface[i]
+                || list.of(i).iter().any(|&j| {
+                    let j = j as usize;
+                    free_surface[j] && offset(pos, i, j).1 < pairs.pair(i, j).re
+                })
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -103,5 +123,22 @@ mod tests {
         // On the flat top row (not a corner) |F| equals |F|⁰.
         let top_middle = 11 * 12 + 6;
         assert!((f[top_middle] - r.f0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn near_surface_marks_the_rows_within_the_radius_of_the_surface() {
+        let l = 0.1;
+        let k = KernelKind::Zhang2012;
+        let r = ReferenceValues::from_lattice(k, l, 2.1, 4.0);
+        let (pos, list) = lattice::square(12, l, r.re_lap);
+        // Only the top row (y = 11 L) is surface: rows 9 and 10 are within
+        // r_e = 2.1 L of it (distances 2 L and L straight up), row 8 is not
+        // (3 L up, √10 L diagonally).
+        let surface: Vec<bool> = pos.iter().map(|q| q[1] > 10.5 * l).collect();
+        let near = near_surface(&pos, &list, &Resolution::uniform(k, r).bind(&[]), &surface);
+        for (i, q) in pos.iter().enumerate() {
+            let row = (q[1] / l).round() as i64;
+            assert_eq!(near[i], row >= 9, "row {row} at {q:?}");
+        }
     }
 }
