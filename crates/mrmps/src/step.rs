@@ -337,18 +337,16 @@ impl Simulation {
         }
 
         // Pressure: solved values, zero on the surface, clamp, dummies mirror their wall.
-        let clamp: Vec<bool> = match (self.solver.clamp_negative_pressure, self.solver.clamp_scope)
-        {
-            (false, _) => vec![false; p.len()],
-            (true, ClampScope::Everywhere) => vec![true; p.len()],
-            (true, ClampScope::NearSurface) => {
-                near_surface(&pos_star, short, &pairs, &free_surface)
-            }
-        };
+        // The particles the clamp acts on: all, none, or those near the surface.
+        let near = (self.solver.clamp_negative_pressure
+            && self.solver.clamp_scope == ClampScope::NearSurface)
+            .then(|| near_surface(&pos_star, short, &pairs, &free_surface));
+        let clamped =
+            |i: usize| self.solver.clamp_negative_pressure && near.as_ref().is_none_or(|n| n[i]);
         let mut pressure = vec![0.0; p.len()];
         for (u, &i) in system.particle_of.iter().enumerate() {
             let i = i as usize;
-            pressure[i] = if clamp[i] { x[u].max(0.0) } else { x[u] };
+            pressure[i] = if clamped(i) { x[u].max(0.0) } else { x[u] };
         }
         for i in 0..p.len() {
             let w = p.wall_ref[i];
@@ -357,7 +355,7 @@ impl Simulation {
                 let hydro =
                     rho * (g[0] * (p.pos[i][0] - p.pos[w][0]) + g[1] * (p.pos[i][1] - p.pos[w][1]));
                 pressure[i] = pressure[w] + hydro;
-                if clamp[w] {
+                if clamped(w) {
                     pressure[i] = pressure[i].max(0.0);
                 }
             }
@@ -669,30 +667,46 @@ mod tests {
         assert_eq!(remove.removed, 1);
     }
 
+    /// A still tank 0.3 m wide with walls `tank_height` high and one drop of
+    /// spacing `spacing` at `at`, rising at 10 m/s; after one step, the next
+    /// time step and the drop's speed.
+    fn drop_above_a_tank(
+        tank_height: f64,
+        at: [f64; 2],
+        spacing: f64,
+        time: TimeParams,
+    ) -> (f64, f64) {
+        let mut drop = 0;
+        let mut sim = tank(
+            0.3,
+            tank_height,
+            3.0,
+            |p| {
+                drop = p.len();
+                p.push(at, Kind::Fluid, spacing);
+                p.vel[drop] = [0.0, 10.0];
+            },
+            SolverParams::default(),
+            time,
+        );
+        sim.step().unwrap();
+        (sim.dt, sim.particles.vel[drop][1].abs())
+    }
+
     #[test]
     fn isolated_spray_is_limited_by_its_own_courant_number() {
         // A still tank and one drop far above it, rising at 10 m/s.
         let build = |courant_isolated: f64| {
-            let mut drop = 0;
-            let mut sim = tank(
-                0.3,
+            drop_above_a_tank(
                 1.5,
-                3.0,
-                |p| {
-                    drop = p.len();
-                    p.push([0.15, 0.8], Kind::Fluid, L);
-                    p.vel[drop] = [0.0, 10.0];
-                },
-                SolverParams::default(),
+                [0.15, 0.8],
+                L,
                 TimeParams {
                     dt_max: Some(1e-2),
                     courant_isolated,
                     ..TimeParams::default()
                 },
-            );
-            sim.step().unwrap();
-            let u = sim.particles.vel[drop][1].abs();
-            (sim.dt, u)
+            )
         };
         let (dt, u) = build(0.5);
         assert!(
@@ -714,28 +728,19 @@ mod tests {
         // A fine still tank (spacing L) and one coarse drop (2L) far above it,
         // rising at 10 m/s: "finest" limits the step to 0.5·L/u, "own" to
         // 0.5·2L/u.
+        // The walls end at 0.5 m: the drop has no neighbour within its
+        // radius 2.1·2L + L.
         let build = |courant_spacing: CourantSpacing| {
-            let mut drop = 0;
-            // The walls end at 0.5 m: the drop has no neighbour within its
-            // radius 2.1·2L + L.
-            let mut sim = tank(
-                0.3,
+            drop_above_a_tank(
                 0.5,
-                3.0,
-                |p| {
-                    drop = p.len();
-                    p.push([0.15, 1.5], Kind::Fluid, 2.0 * L);
-                    p.vel[drop] = [0.0, 10.0];
-                },
-                SolverParams::default(),
+                [0.15, 1.5],
+                2.0 * L,
                 TimeParams {
                     dt_max: Some(1e-2),
                     courant_spacing,
                     ..TimeParams::default()
                 },
-            );
-            sim.step().unwrap();
-            (sim.dt, sim.particles.vel[drop][1].abs())
+            )
         };
         let (dt, u) = build(CourantSpacing::Finest);
         let want = 0.5 * L / u;
