@@ -1173,7 +1173,12 @@ impl Case {
     /// a fluid particle of spacing L_f half its spacing from the wall line must
     /// see wall layers (spacing L_w) out to the pair radius (r·L_f + r·L_w)/2 of
     /// eq. 15: ceil(((r L_f + r L_w)/2 − L_f/2 + L_w/2)/L_w) layers, which is
-    /// ceil(r) for one size.
+    /// ceil(r) for one size. r is max(re_factor, re_lap_factor) for fluid of the
+    /// wall's own size and re_factor for the other sizes: dummies are not in the
+    /// PPE (assemble.rs), so beyond r_e they enter only the viscous Laplacian,
+    /// whose wall shear is left truncated for the other sizes (ν∇²u is below
+    /// 1e-5 g there). Covering r_e,lap for the coarse fluid as well doubled the
+    /// wall particles of the three-size dam break (docs/VALIDATION.md).
     pub fn dummy_layers(&self) -> usize {
         self.geometry.dummy_layers.unwrap_or_else(|| {
             let single =
@@ -1181,12 +1186,21 @@ impl Case {
             if !self.is_multi_resolution() {
                 return single;
             }
-            let r = self.solver.re_factor.max(self.solver.re_lap_factor);
+            let s = &self.solver;
+            let first_order = s
+                .re_factor
+                .max(s.pair_stabilizer.cutoff)
+                .max(s.collision.distance);
             let lw = self.wall_spacing();
             let g = &self.geometry;
             std::iter::once(g.spacing)
                 .chain(g.zones.iter().map(|z| z.spacing))
                 .map(|lf| {
+                    let r = if (lf - lw).abs() <= 1e-9 * lw {
+                        s.re_factor.max(s.re_lap_factor)
+                    } else {
+                        first_order
+                    };
                     let reach = 0.5 * (r * lf + r * lw) - 0.5 * lf + 0.5 * lw;
                     (reach / lw - 1e-9).ceil().max(0.0) as usize
                 })
@@ -1299,9 +1313,18 @@ size = 0.1
         let c = &l.case;
         assert!(c.is_multi_resolution());
         assert_eq!(c.wall_spacing(), 0.05);
-        // Coarse fluid (0.1) beside 0.05 walls: ((4·0.1 + 4·0.05)/2 − 0.05 +
-        // 0.025)/0.05 = 5.5 → 6 dummy layers; one size would need 4.
-        assert_eq!(c.dummy_layers(), 6);
+        // Coarse fluid (0.1) beside 0.05 walls sees them out to r_e:
+        // ((2.1·0.1 + 2.1·0.05)/2 − 0.05 + 0.025)/0.05 = 2.65 → 3 layers; the fine
+        // fluid needs its Laplacian radius, 4, which wins.
+        assert_eq!(c.dummy_layers(), 4);
+        // Coarser fluid needs more than the walls' own size: at 0.3 (6 L_w), ((2.1·0.3 + 2.1·0.05)/2 − 0.15 + 0.025)/0.05 = 4.85 → 5.
+        let coarser = parse(
+            &zoned("origin = [0.0, 0.0]\nsize = [1.0, 0.2]\nspacing = 0.05")
+                .replace("spacing = 0.1", "spacing = 0.3"),
+            &[],
+        )
+        .expect("zoned case");
+        assert_eq!(coarser.case.dummy_layers(), 5);
         let p = c.particles();
         let fine = (0..p.len())
             .filter(|&i| p.kind[i] == Kind::Fluid && p.spacing[i] == 0.05)
@@ -1371,7 +1394,7 @@ size = 0.1
         // Too few dummy layers for the pair radius of coarse fluid and fine walls.
         let e = err(
             &zoned("origin = [0.0, 0.0]\nsize = [1.0, 0.2]\nspacing = 0.05"),
-            &["geometry.dummy_layers=4"],
+            &["geometry.dummy_layers=2"],
         );
         assert!(e.contains("geometry.dummy_layers"), "{e}");
     }
