@@ -57,6 +57,26 @@ pub enum ClampScope {
     NearSurface,
 }
 
+/// Where the PPE's Laplacian is corrected for its first moment
+/// (operators/laplacian.rs, `laplacian_first_moment_leak`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum LaplacianCorrection {
+    /// Eq. 8 and 17 as they are.
+    #[default]
+    Off,
+    /// At fluid rows with a neighbour of another size within r_e,lap,ij and no
+    /// dummy or free-surface particle within it: there a linear (hydrostatic)
+    /// pressure has a Laplacian of about 0.04·2d|∇P|/L, which the PPE answers with
+    /// a pressure wiggle at the interface. The corrected operator is not
+    /// symmetric, so the correction is deferred: b_i·G_i P of the previous step's
+    /// pressure is added to the source, and the matrix stays the symmetric one.
+    /// Measured on A2 (docs/VALIDATION.md): the pressure jump at the interface
+    /// falls from −0.19 to +0.03 ρgL, the residual kinetic energy rises 1.4
+    /// times; hence not the default.
+    Interface,
+}
+
 /// First-order correction of the pressure gradient (operators/correction.rs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
@@ -272,6 +292,8 @@ pub struct SolverParams {
     /// 0.8: A1 is the same as with 0.5, and the coarse dam break's fastest
     /// particle falls from 12.9 to 5.2 m/s (docs/VALIDATION.md).
     pub correction_min_eigenvalue: f64,
+    /// First-moment correction of the PPE Laplacian between sizes.
+    pub laplacian_correction: LaplacianCorrection,
     /// Free-surface test.
     pub surface: SurfaceDetection,
     /// α of eq. 13 in units of |F|⁰.
@@ -317,6 +339,7 @@ impl Default for SolverParams {
             multires_weighting: PairWeighting::Consistent,
             gradient_correction: GradientCorrection::Interior,
             correction_min_eigenvalue: 0.8,
+            laplacian_correction: LaplacianCorrection::Off,
             surface: SurfaceDetection::VectorAndDensity,
             surface_alpha: 0.9,
             surface_beta_low: 0.8,

@@ -12,10 +12,12 @@
 use crate::error::SimError;
 use crate::neighbors::{self, NeighborList};
 use crate::operators::correction::{self, inverse_moment_matrices};
-use crate::operators::{divergence, laplacian_vector, number_density, pressure_gradient};
+use crate::operators::{
+    divergence, laplacian_first_moment_leak, laplacian_vector, number_density, pressure_gradient,
+};
 use crate::params::{
-    ClampScope, CourantSpacing, DensityTermStep, DummyPressure, GradientCorrection, LeavePolicy,
-    Physics, SolverParams, StabilizerStage, TimeParams,
+    ClampScope, CourantSpacing, DensityTermStep, DummyPressure, GradientCorrection,
+    LaplacianCorrection, LeavePolicy, Physics, SolverParams, StabilizerStage, TimeParams,
 };
 use crate::particles::{Kind, Particles};
 use crate::pressure::assemble::PpeCoefficients;
@@ -282,6 +284,21 @@ impl Simulation {
             DensityTermStep::Current => dt,
         };
         let mixed = mixed_neighbourhoods(&p.pos, short, &pairs);
+        // Deferred first-moment correction of the Laplacian: the leak of the last
+        // pressure at the interface rows moves to the source.
+        let leak = (self.solver.laplacian_correction == LaplacianCorrection::Interface
+            && !pairs.is_uniform())
+        .then(|| {
+            let rows = interface_rows(&pos_star, &p.kind, &free_surface, &list, &pairs);
+            laplacian_first_moment_leak(
+                &pos_star,
+                &p.pressure,
+                &list,
+                &pairs,
+                |i| rows[i],
+                |j| p.kind[j] != Kind::Dummy,
+            )
+        });
         let source: Vec<f64> = (0..p.len())
             .map(|i| {
                 let n0 = pairs.own(i).n0;
@@ -292,6 +309,7 @@ impl Simulation {
                 };
                 (1.0 - gamma) * rho / dt * div[i]
                     - gamma * rho / (dt_density * dt_density) * (n_k[i] - n0) / n0
+                    + leak.as_ref().map_or(0.0, |l| l[i])
             })
             .collect();
         let coefficients = PpeCoefficients {
@@ -570,6 +588,42 @@ fn mixed_neighbourhoods(pos: &[[f64; 2]], list: &NeighborList, pairs: &Pairs) ->
             })
             .collect(),
     )
+}
+
+/// The rows the Laplacian's first-moment correction acts on: fluid particles not
+/// on the free surface with a neighbour of another size within r_e,lap,ij and
+/// neither a dummy nor a free-surface particle within it (there the one-sided
+/// neighbourhood is the boundary condition, not an error to correct).
+fn interface_rows(
+    pos: &[[f64; 2]],
+    kind: &[Kind],
+    free_surface: &[bool],
+    list: &NeighborList,
+    pairs: &Pairs,
+) -> Vec<bool> {
+    (0..pos.len())
+        .into_par_iter()
+        .map(|i| {
+            if kind[i] != Kind::Fluid || free_surface[i] {
+                return false;
+            }
+            let ci = pairs.class_of(i);
+            let mut other_size = false;
+            for &j in list.of(i) {
+                let j = j as usize;
+                let re = pairs.pair(i, j).re_lap;
+                let d = [pos[j][0] - pos[i][0], pos[j][1] - pos[i][1]];
+                if d[0] * d[0] + d[1] * d[1] >= re * re {
+                    continue;
+                }
+                if kind[j] == Kind::Dummy || free_surface[j] {
+                    return false;
+                }
+                other_size |= pairs.class_of(j) != ci;
+            }
+            other_size
+        })
+        .collect()
 }
 
 #[cfg(test)]

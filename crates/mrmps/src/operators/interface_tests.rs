@@ -202,26 +202,37 @@ fn laplacian_moments(w: PairWeighting) -> (f64, f64) {
     (second, first)
 }
 
-#[test]
-fn tmp_density_radius() {
+/// Largest error, at the particles within 8 L of the interface, of the
+/// Laplacian of φ (exact value `exact`), without and with the first-moment
+/// correction.
+fn laplacian_errors(field: impl Fn([f64; 2]) -> f64, exact: f64) -> (f64, f64) {
     let p = two_sizes();
-    for f in [2.1, 3.1, 4.0] {
-        let res = Resolution::new(
-            KernelKind::Zhang2012,
-            &p.spacing,
-            f,
-            4.0,
-            PairWeighting::Consistent,
-        );
-        let class = res.classify(&p.spacing);
-        let radii: Vec<f64> = res.sizes.iter().map(|s| s.re_lap.max(s.re)).collect();
-        let list = neighbors::build_by_size(&p.pos, &class, &radii);
-        let pairs = res.bind(&class);
-        let n = number_density(&p.pos, &list, &pairs);
-        let e = near_interface(&p, 10.0 * L, 8.0 * L)
-            .into_iter()
-            .map(|i| (n[i] / pairs.own(i).n0 - 1.0).abs())
-            .fold(0.0, f64::max);
-        println!("re {f}: density error {e:.4}");
-    }
+    let (res, class, list) = setup(&p, PairWeighting::Consistent);
+    let pairs = res.bind(&class);
+    let phi: Vec<f64> = p.pos.iter().map(|&q| field(q)).collect();
+    let lap = laplacian_scalar(&p.pos, &phi, &list, &pairs, |_| true);
+    let leak = laplacian_first_moment_leak(&p.pos, &phi, &list, &pairs, |_| true, |_| true);
+    near_interface(&p, 10.0 * L, 8.0 * L)
+        .into_iter()
+        .map(|i| ((lap[i] - exact).abs(), (lap[i] - leak[i] - exact).abs()))
+        .fold((0.0f64, 0.0f64), |a, e| (a.0.max(e.0), a.1.max(e.1)))
+}
+
+#[test]
+fn the_first_moment_correction_removes_the_leak_of_a_linear_field() {
+    // φ = 3x − 7y: |∇φ| = 7.6, and the plain Laplacian leaks about
+    // 0.04·2d|∇φ|/L = 120 next to the interface.
+    let (plain, corrected) = laplacian_errors(|q| 3.0 * q[0] - 7.0 * q[1] + 10.0, 0.0);
+    println!("linear field: plain {plain:.3e}, corrected {corrected:.3e}");
+    assert!(plain > 50.0, "plain Laplacian of a linear field {plain}");
+    assert!(corrected < 1e-8 * plain, "corrected {corrected}");
+    // On a quadratic field (∇²φ = 6) the leak of its gradient dominates the
+    // plain error (4.7, measured); the correction leaves the second-moment part
+    // (0.79).
+    let (plain, corrected) = laplacian_errors(
+        |q| q[0] * q[0] + 2.0 * q[1] * q[1] + q[0] * q[1] + q[0],
+        6.0,
+    );
+    println!("quadratic field: plain {plain:.3e}, corrected {corrected:.3e}");
+    assert!(corrected < 0.25 * plain, "{corrected} against {plain}");
 }

@@ -60,6 +60,63 @@ pub fn laplacian_vector(
         .collect()
 }
 
+/// The part of ⟨∇²φ⟩_i (eq. 8, eq. 17 between sizes) that a linear field leaks
+/// in, b_i · G_i φ, for particles with `want(i)`, over neighbours with
+/// `include(j)` within r_e,lap,ij.
+///
+/// b_i = Σ_j c_ij W_ij r_ij is the operator's first moment: zero on a full
+/// single-size lattice, about 0.04·2d/L_i next to a 2:1 interface, where the pair
+/// radius reaches further into the coarse side than into the fine side
+/// (operators/interface_tests.rs). G_i φ = M_i⁻¹ Σ_j c_ij W_ij r_ij (φ_j − φ_i),
+/// M_i = Σ_j c_ij W_ij r_ij r_ijᵀ, is the least-squares gradient on the same
+/// neighbours with the same weights, exact for linear fields. So
+/// ⟨∇²φ⟩_i − b_i·G_i φ is zero for every linear φ on any neighbourhood and keeps
+/// the second moment. Where M_i is singular (fewer than two directions) 0 is
+/// returned.
+pub fn laplacian_first_moment_leak(
+    pos: &[[f64; 2]],
+    phi: &[f64],
+    list: &NeighborList,
+    pairs: &Pairs,
+    want: impl Fn(usize) -> bool + Sync,
+    include: impl Fn(usize) -> bool + Sync,
+) -> Vec<f64> {
+    (0..pos.len())
+        .into_par_iter()
+        .map(|i| {
+            if !want(i) {
+                return 0.0;
+            }
+            let (mut b, mut m, mut g) = ([0.0; 2], [0.0; 3], [0.0; 2]);
+            for &j in list.of(i) {
+                let j = j as usize;
+                let (d, r) = offset(pos, i, j);
+                if !include(j) || r >= pairs.pair(i, j).re_lap {
+                    continue;
+                }
+                let c = pairs.laplacian_coefficient(i, j, r);
+                let dphi = phi[j] - phi[i];
+                for k in 0..2 {
+                    b[k] += c * d[k];
+                    g[k] += c * d[k] * dphi;
+                }
+                m[0] += c * d[0] * d[0];
+                m[1] += c * d[0] * d[1];
+                m[2] += c * d[1] * d[1];
+            }
+            let det = m[0] * m[2] - m[1] * m[1];
+            if det <= 1e-12 * (m[0] * m[2]).max(f64::MIN_POSITIVE) {
+                return 0.0;
+            }
+            let grad = [
+                (m[2] * g[0] - m[1] * g[1]) / det,
+                (m[0] * g[1] - m[1] * g[0]) / det,
+            ];
+            b[0] * grad[0] + b[1] * grad[1]
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

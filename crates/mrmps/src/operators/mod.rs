@@ -11,7 +11,7 @@ pub mod number_density;
 
 pub use divergence::divergence;
 pub use gradient::pressure_gradient;
-pub use laplacian::{laplacian_scalar, laplacian_vector};
+pub use laplacian::{laplacian_first_moment_leak, laplacian_scalar, laplacian_vector};
 pub use number_density::number_density;
 
 /// Offset r_j − r_i and distance |r_j − r_i|.
