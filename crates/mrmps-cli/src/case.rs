@@ -8,7 +8,9 @@
 //! are those of the serde types (`deny_unknown_fields`), so this list never goes
 //! out of date when a parameter is added.
 
-use mrmps::geometry::{add_tank_walls, fill_block_zoned, FluidBlock, Tank, Zone};
+use mrmps::geometry::{
+    add_graded_tank_walls, add_tank_walls, fill_block_zoned, FluidBlock, Tank, Zone,
+};
 use mrmps::params::{Physics, SolverParams, TimeParams};
 use mrmps::probes::Probe;
 use mrmps::Particles;
@@ -48,6 +50,11 @@ pub struct Geometry {
     /// where zones overlap the later one wins.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub zones: Vec<ZoneSpec>,
+    /// Wall zones (multi-resolution walls): the stretch of tank wall line (the
+    /// floor y = 0, the side walls x = 0 and x = tank_width) inside each gets its
+    /// spacing; elsewhere the walls have `wall_spacing`. The later zone wins.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub wall_zones: Vec<ZoneSpec>,
 }
 
 /// One `[[geometry.zones]]` rectangle.
@@ -717,11 +724,22 @@ fn geometry_issues(c: &Case, is: &mut Issues) {
     if let Some(w) = g.wall_spacing {
         positive(is, &["geometry", "wall_spacing"], w, " (m)");
     }
-    for (k, z) in g.zones.iter().enumerate() {
+    let all_zones = g
+        .zones
+        .iter()
+        .enumerate()
+        .map(|(k, z)| ("zones", k, z))
+        .chain(
+            g.wall_zones
+                .iter()
+                .enumerate()
+                .map(|(k, z)| ("wall_zones", k, z)),
+        );
+    for (list, k, z) in all_zones {
         let path = |field: &str| {
             vec![
                 Seg::Key("geometry".into()),
-                Seg::Key("zones".into()),
+                Seg::Key(list.into()),
                 Seg::Index(k),
                 Seg::Key(field.into()),
             ]
@@ -759,7 +777,7 @@ fn geometry_issues(c: &Case, is: &mut Issues) {
     let sizes = mrmps::resolution::distinct_spacings(
         &std::iter::once(g.spacing)
             .chain(g.zones.iter().map(|z| z.spacing))
-            .chain(std::iter::once(c.wall_spacing()))
+            .chain(c.wall_spacings())
             .collect::<Vec<_>>(),
     );
     if sizes.len() > mrmps::resolution::MAX_SIZES {
@@ -776,7 +794,11 @@ fn geometry_issues(c: &Case, is: &mut Issues) {
     let needed = if c.is_multi_resolution() {
         let mut auto = c.clone();
         auto.geometry.dummy_layers = None;
-        auto.dummy_layers().saturating_sub(1)
+        auto.wall_spacings()
+            .map(|lw| auto.dummy_layers_for(lw))
+            .max()
+            .unwrap_or(0)
+            .saturating_sub(1)
     } else {
         dummy_layers_needed(&c.solver)
     };
@@ -880,7 +902,8 @@ fn geometry_issues(c: &Case, is: &mut Issues) {
         }
     }
     let layers = (c.dummy_layers() as f64).min(1e12) + 1.0;
-    let lw = c.wall_spacing();
+    // The finest wall spacing: an upper bound of the wall count.
+    let lw = c.wall_spacings().fold(f64::INFINITY, f64::min);
     let (nx, ny) = ((g.tank_width / lw).round(), (g.tank_height / lw).round());
     let walls = (nx + 2.0 * layers) * (ny + layers) - nx * ny;
     let total = fluid_count + walls;
@@ -1019,7 +1042,7 @@ fn probe_issues(c: &Case, is: &mut Issues) {
                 } else if finite_positive(l)
                     && x.is_finite()
                     && y.is_finite()
-                    && !wall_sensor_sees_a_wall(w, h, l, x, y, size)
+                    && !sensor_sees_a_wall(c, x, y, size)
                 {
                     is.push((
                         at("x"),
@@ -1031,6 +1054,29 @@ fn probe_issues(c: &Case, is: &mut Issues) {
             }
         }
     }
+}
+
+/// Whether a `wall_pressure` probe would average at least one wall particle of
+/// the case's walls: on the uniform lattice without wall zones, else on the
+/// walls themselves (built only when every spacing is valid).
+fn sensor_sees_a_wall(c: &Case, x: f64, y: f64, size: f64) -> bool {
+    let g = &c.geometry;
+    if g.wall_zones.is_empty() {
+        return wall_sensor_sees_a_wall(g.tank_width, g.tank_height, c.wall_spacing(), x, y, size);
+    }
+    let valid = finite_positive(g.tank_width)
+        && finite_positive(g.tank_height)
+        && c.wall_spacings().all(finite_positive);
+    if !valid {
+        return true; // the geometry errors say what is wrong
+    }
+    let p = c.walls();
+    (0..p.len()).any(|i| {
+        let q = p.pos[i];
+        p.kind[i] == mrmps::Kind::Wall
+            && (q[0] - x).abs() < p.spacing[i]
+            && (q[1] - y).abs() <= 0.5 * size
+    })
 }
 
 /// Whether a `wall_pressure` probe would average at least one wall particle of
@@ -1138,6 +1184,17 @@ fn warnings(c: &Case) -> Issues {
     ws
 }
 
+/// The library's zones of a list of `[[geometry.zones]]` or `wall_zones`.
+fn library_zones(list: &[ZoneSpec]) -> Vec<Zone> {
+    list.iter()
+        .map(|z| Zone {
+            origin: z.origin,
+            size: z.size,
+            spacing: z.spacing,
+        })
+        .collect()
+}
+
 impl Case {
     /// Multiplies every particle spacing by `f` (`--spacing-scale`): the base
     /// spacing, the zones' and the walls'.
@@ -1147,9 +1204,15 @@ impl Case {
         if let Some(w) = g.wall_spacing.as_mut() {
             *w *= f;
         }
-        for z in &mut g.zones {
+        for z in g.zones.iter_mut().chain(g.wall_zones.iter_mut()) {
             z.spacing *= f;
         }
+    }
+
+    /// Every wall spacing: `wall_spacing()` and the wall zones'.
+    pub fn wall_spacings(&self) -> impl Iterator<Item = f64> + '_ {
+        std::iter::once(self.wall_spacing())
+            .chain(self.geometry.wall_zones.iter().map(|z| z.spacing))
     }
 
     /// The spacing of the walls: `geometry.wall_spacing`, by default the finest
@@ -1165,7 +1228,7 @@ impl Case {
         let g = &self.geometry;
         let l = g.spacing;
         let same = |s: f64| (s - l).abs() <= 1e-9 * l;
-        !(g.zones.iter().all(|z| same(z.spacing)) && same(self.wall_spacing()))
+        !(g.zones.iter().all(|z| same(z.spacing)) && self.wall_spacings().all(same))
     }
 
     /// Dummy layers in use: `geometry.dummy_layers`, by default ceil(re_lap_factor)
@@ -1180,6 +1243,12 @@ impl Case {
     /// 1e-5 g there). Covering r_e,lap for the coarse fluid as well doubled the
     /// wall particles of the three-size dam break (docs/VALIDATION.md).
     pub fn dummy_layers(&self) -> usize {
+        self.dummy_layers_for(self.wall_spacing())
+    }
+
+    /// Dummy layers behind walls of spacing `lw` (`dummy_layers` for the walls of
+    /// `wall_spacing`; wall zones have their own).
+    pub fn dummy_layers_for(&self, lw: f64) -> usize {
         self.geometry.dummy_layers.unwrap_or_else(|| {
             let single =
                 (self.solver.re_lap_factor.ceil() as usize).max(dummy_layers_needed(&self.solver));
@@ -1191,7 +1260,6 @@ impl Case {
                 .re_factor
                 .max(s.pair_stabilizer.cutoff)
                 .max(s.collision.distance);
-            let lw = self.wall_spacing();
             let g = &self.geometry;
             std::iter::once(g.spacing)
                 .chain(g.zones.iter().map(|z| z.spacing))
@@ -1210,15 +1278,29 @@ impl Case {
 
     /// The library's zones of the case.
     pub fn zones(&self) -> Vec<Zone> {
-        self.geometry
-            .zones
-            .iter()
-            .map(|z| Zone {
-                origin: z.origin,
-                size: z.size,
-                spacing: z.spacing,
-            })
-            .collect()
+        library_zones(&self.geometry.zones)
+    }
+
+    /// The wall and dummy particles.
+    pub fn walls(&self) -> Particles {
+        let g = &self.geometry;
+        let tank = Tank {
+            width: g.tank_width,
+            height: g.tank_height,
+        };
+        let mut p = Particles::default();
+        if g.wall_zones.is_empty() {
+            add_tank_walls(&mut p, &tank, self.wall_spacing(), self.dummy_layers());
+        } else {
+            add_graded_tank_walls(
+                &mut p,
+                &tank,
+                self.wall_spacing(),
+                &library_zones(&g.wall_zones),
+                |lw| self.dummy_layers_for(lw),
+            );
+        }
+        p
     }
 
     /// Builds the particles: fluid blocks (with their zones), then the walls.
@@ -1237,11 +1319,7 @@ impl Case {
                 &zones,
             );
         }
-        let tank = Tank {
-            width: g.tank_width,
-            height: g.tank_height,
-        };
-        add_tank_walls(&mut p, &tank, self.wall_spacing(), self.dummy_layers());
+        p.extend(&self.walls());
         p
     }
 
@@ -1249,7 +1327,10 @@ impl Case {
     /// high again above the walls.
     pub fn domain(&self) -> [[f64; 2]; 2] {
         let g = &self.geometry;
-        let m = (self.dummy_layers() + 1) as f64 * self.wall_spacing();
+        let m = self
+            .wall_spacings()
+            .map(|lw| (self.dummy_layers_for(lw) + 1) as f64 * lw)
+            .fold(0.0, f64::max);
         [[-m, -m], [g.tank_width + m, 2.0 * g.tank_height]]
     }
 }
@@ -1346,6 +1427,53 @@ size = 0.1
         .case;
         assert_eq!(scaled.geometry.zones[0].spacing, 0.025);
         assert_eq!(scaled.wall_spacing(), 0.025);
+    }
+
+    /// GOOD (0.1 m fluid) with 0.05 m walls below y = 0.3 m, 0.1 m above.
+    fn wall_zoned(spacing: &str) -> String {
+        GOOD.replace("spacing = 0.1\n", "spacing = 0.1\nwall_spacing = 0.05\n")
+            .replace(
+                "[time]",
+                &format!(
+                    "[[geometry.wall_zones]]\norigin = [-1.0, 0.3]\nsize = [3.0, 2.0]\nspacing = {spacing}\n\n[time]"
+                ),
+            )
+    }
+
+    #[test]
+    fn wall_zones_grade_the_walls_and_bad_ones_are_refused() {
+        let l = parse(&wall_zoned("0.1"), &[]).expect("graded walls");
+        let c = &l.case;
+        assert!(c.is_multi_resolution());
+        assert_eq!(c.wall_spacings().collect::<Vec<_>>(), vec![0.05, 0.1]);
+        // Fine walls beside 0.1 fluid (r_e reach: 3 layers), the walls' own
+        // Laplacian radius (4) wins; coarse walls beside their own size: 4.
+        assert_eq!(c.dummy_layers_for(0.05), 4);
+        assert_eq!(c.dummy_layers_for(0.1), 4);
+        let p = c.particles();
+        let walls = |l: f64| {
+            (0..p.len())
+                .filter(|&i| p.kind[i] == Kind::Wall && p.spacing[i] == l && p.pos[i][0] < 0.0)
+                .count()
+        };
+        // Left wall: 6 fine rows below 0.3 m (and the fine corner), 9 coarse above.
+        assert_eq!(walls(0.05), 6 + 1);
+        assert_eq!(walls(0.1), 9);
+        // The domain reaches past the deepest dummies (5 coarse layers, 0.5 m).
+        assert!(c.domain()[0][0] <= -0.5);
+        // The wall sensor of GOOD (x = 1, y = 0.2) sees the fine stretch.
+        assert!(l.warnings.is_empty(), "{:?}", l.warnings);
+        let e = err(&wall_zoned("0"), &[]);
+        assert!(
+            e.contains("geometry.wall_zones[0].spacing") && e.contains("positive"),
+            "{e}"
+        );
+        // --spacing-scale scales the wall zones too.
+        let scaled = parse(&wall_zoned("0.1"), &[]).map(|mut l| {
+            l.case.scale_spacing(0.5);
+            l.case
+        });
+        assert_eq!(scaled.expect("scaled").geometry.wall_zones[0].spacing, 0.05);
     }
 
     #[test]

@@ -159,9 +159,203 @@ pub fn add_tank_walls(p: &mut Particles, tank: &Tank, l: f64, dummy_layers: usiz
     }
 }
 
+/// Adds tank walls whose spacing varies along them (multi-resolution walls).
+/// The tank boundary is three segments, the floor (inner line y = 0) and the
+/// two side walls (x = 0, x = width); a point of a segment takes the spacing of
+/// the last of `zones` that holds it strictly (a zone applies to the stretch of
+/// wall line it crosses), else `base`. Each stretch of one spacing L is laid
+/// like `add_tank_walls` lays a whole wall: a wall row half its spacing outside
+/// the line, spread evenly over the stretch, and `layers_of(L)` dummy rows of
+/// spacing L behind it, each dummy mirroring the wall particle of its row (or
+/// column). Along a wall, two stretches meet (L_a + L_b)/2 apart, like fluid
+/// zones. Each bottom corner is a square of the finer spacing of the two
+/// stretches that meet there, as deep as the deeper of them, its dummies
+/// mirroring its corner wall particle. Without zones the particles are those of
+/// `add_tank_walls(p, tank, base, layers_of(base))` (a test checks it).
+pub fn add_graded_tank_walls(
+    p: &mut Particles,
+    tank: &Tank,
+    base: f64,
+    zones: &[Zone],
+    layers_of: impl Fn(f64) -> usize,
+) {
+    let (w, h) = (tank.width, tank.height);
+    // (start, direction along, outward normal, length) of the floor, left, right.
+    let segments = [
+        ([0.0, 0.0], [1.0, 0.0], [0.0, -1.0], w),
+        ([0.0, 0.0], [0.0, 1.0], [-1.0, 0.0], h),
+        ([w, 0.0], [0.0, 1.0], [1.0, 0.0], h),
+    ];
+    // First and last stretch spacing of each segment, for the corners.
+    let mut ends = [[base; 2]; 3];
+    for (k, &(start, along, out, len)) in segments.iter().enumerate() {
+        let at = |s: f64| [start[0] + along[0] * s, start[1] + along[1] * s];
+        let spacing_at = |s: f64| {
+            zones
+                .iter()
+                .rev()
+                .find(|z| z.contains(at(s)))
+                .map_or(base, |z| z.spacing)
+        };
+        // Stretch ends: the zone edges along the segment.
+        let axis = usize::from(along[1] != 0.0);
+        let mut cuts = vec![0.0, len];
+        for z in zones {
+            for e in [z.origin[axis], z.origin[axis] + z.size[axis]] {
+                let e = e - start[axis];
+                if e > 0.0 && e < len {
+                    cuts.push(e);
+                }
+            }
+        }
+        cuts.sort_by(f64::total_cmp);
+        cuts.dedup_by(|b, a| (*b - *a).abs() < 1e-12);
+        let mut stretches: Vec<(f64, f64, f64)> = Vec::new();
+        for c in cuts.windows(2) {
+            let l = spacing_at(0.5 * (c[0] + c[1]));
+            match stretches.last_mut() {
+                Some(last) if last.2 == l => last.1 = c[1],
+                _ => stretches.push((c[0], c[1], l)),
+            }
+        }
+        ends[k] = [stretches[0].2, stretches[stretches.len() - 1].2];
+        for &(a, b, l) in &stretches {
+            let n = (((b - a) / l + 1e-9).round() as usize).max(1);
+            let ds = (b - a) / n as f64;
+            for i in 0..n {
+                let q = at(a + (i as f64 + 0.5) * ds);
+                let wall = p.len();
+                for layer in 0..=layers_of(l) {
+                    let off = (layer as f64 + 0.5) * l;
+                    let kind = if layer == 0 { Kind::Wall } else { Kind::Dummy };
+                    p.push([q[0] + out[0] * off, q[1] + out[1] * off], kind, l);
+                    if layer > 0 {
+                        *p.wall_ref.last_mut().expect("just pushed") = wall as u32;
+                    }
+                }
+            }
+        }
+    }
+    // Bottom corners: (corner point, x direction outward, floor end, side end).
+    for (corner, sx, floor_l, side_l) in [
+        ([0.0, 0.0], -1.0, ends[0][0], ends[1][0]),
+        ([w, 0.0], 1.0, ends[0][1], ends[2][0]),
+    ] {
+        let l = floor_l.min(side_l);
+        let depth = ((layers_of(floor_l) + 1) as f64 * floor_l)
+            .max((layers_of(side_l) + 1) as f64 * side_l);
+        let n = ((depth / l - 1e-9).ceil() as usize).max(1);
+        let wall = p.len();
+        for b in 0..n {
+            for a in 0..n {
+                let q = [
+                    corner[0] + sx * (a as f64 + 0.5) * l,
+                    corner[1] - (b as f64 + 0.5) * l,
+                ];
+                if a == 0 && b == 0 {
+                    p.push(q, Kind::Wall, l);
+                } else {
+                    p.push(q, Kind::Dummy, l);
+                    *p.wall_ref.last_mut().expect("just pushed") = wall as u32;
+                }
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// (x, y, kind, spacing, position of the mirrored wall) of every particle,
+    /// sorted, positions rounded to 1e-9 m.
+    fn wall_set(p: &Particles) -> Vec<(i64, i64, u8, i64, i64, i64)> {
+        let r = |v: f64| (v * 1e9).round() as i64;
+        let mut v: Vec<_> = (0..p.len())
+            .map(|i| {
+                let w = p.wall_ref[i];
+                let (wx, wy) = if w == u32::MAX {
+                    (i64::MIN, i64::MIN)
+                } else {
+                    (r(p.pos[w as usize][0]), r(p.pos[w as usize][1]))
+                };
+                (
+                    r(p.pos[i][0]),
+                    r(p.pos[i][1]),
+                    p.kind[i] as u8,
+                    r(p.spacing[i]),
+                    wx,
+                    wy,
+                )
+            })
+            .collect();
+        v.sort_unstable();
+        v
+    }
+
+    #[test]
+    fn graded_walls_without_zones_are_the_uniform_walls() {
+        for (width, height, l) in [(1.0, 0.6, 0.05), (1.03, 0.6, 0.05), (3.22, 2.0, 0.04)] {
+            let tank = Tank { width, height };
+            let (mut a, mut b) = (Particles::default(), Particles::default());
+            add_tank_walls(&mut a, &tank, l, 4);
+            add_graded_tank_walls(&mut b, &tank, l, &[], |_| 4);
+            assert_eq!(a.len(), b.len(), "{width} x {height}");
+            assert_eq!(wall_set(&a), wall_set(&b), "{width} x {height}");
+        }
+    }
+
+    #[test]
+    fn graded_walls_change_spacing_along_the_side_walls() {
+        // Fine (0.02) floor and side walls below y = 0.4, coarse (0.04) above.
+        let tank = Tank {
+            width: 1.0,
+            height: 1.2,
+        };
+        let coarse = Zone {
+            origin: [-1.0, 0.4],
+            size: [3.0, 2.0],
+            spacing: 0.04,
+        };
+        let mut p = Particles::default();
+        add_graded_tank_walls(&mut p, &tank, 0.02, &[coarse], |_| 4);
+        // Every dummy mirrors a wall particle of its own spacing in its row or
+        // column.
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Dummy {
+                let w = p.wall_ref[i] as usize;
+                assert_eq!(p.kind[w], Kind::Wall, "dummy {i}");
+                assert_eq!(p.spacing[w], p.spacing[i], "dummy {i}");
+                let (d, q) = (p.pos[i], p.pos[w]);
+                let corner = d[1] < 0.0 && (d[0] < 0.0 || d[0] > 1.0);
+                assert!(
+                    corner || (d[0] - q[0]).abs() < 1e-12 || (d[1] - q[1]).abs() < 1e-12,
+                    "dummy at {d:?} mirrors {q:?}"
+                );
+            }
+        }
+        // The left wall row: x = −L/2, fine up to 0.39, coarse from 0.42.
+        let mut left: Vec<([f64; 2], f64)> = (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::Wall && p.pos[i][0] < 0.0 && p.pos[i][1] > 0.0)
+            .map(|i| (p.pos[i], p.spacing[i]))
+            .collect();
+        left.sort_by(|a, b| a.0[1].total_cmp(&b.0[1]));
+        assert_eq!(left.len(), 20 + 20);
+        for (q, l) in &left {
+            assert_eq!(*l, if q[1] < 0.4 { 0.02 } else { 0.04 });
+            assert!((q[0] + 0.5 * l).abs() < 1e-12, "{q:?}");
+        }
+        let gap = left[20].0[1] - left[19].0[1];
+        assert!((gap - 0.03).abs() < 1e-12, "gap {gap}");
+        // The boundary covers the tank's outline to its depth: each stretch
+        // stands for (layers + 1)·L × its length, the corners for their squares.
+        let area: f64 = p.spacing.iter().map(|l| l * l).sum();
+        let (fine_depth, coarse_depth) = (5.0 * 0.02, 5.0 * 0.04);
+        let expected = 1.0 * fine_depth
+            + 2.0 * (0.4 * fine_depth + 0.8 * coarse_depth)
+            + 2.0 * fine_depth * fine_depth;
+        assert!((area - expected).abs() < 1e-9, "{area} against {expected}");
+    }
 
     #[test]
     fn zones_tile_a_block_with_two_sizes() {

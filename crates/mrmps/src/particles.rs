@@ -56,6 +56,25 @@ impl Particles {
         self.free_surface.push(false);
     }
 
+    /// Appends every particle of `other`, its dummies' `wall_ref` shifted to
+    /// their new indices.
+    pub fn extend(&mut self, other: &Particles) {
+        let offset = self.len() as u32;
+        self.pos.extend_from_slice(&other.pos);
+        self.vel.extend_from_slice(&other.vel);
+        self.pressure.extend_from_slice(&other.pressure);
+        self.kind.extend_from_slice(&other.kind);
+        self.spacing.extend_from_slice(&other.spacing);
+        self.wall_ref.extend(
+            other
+                .wall_ref
+                .iter()
+                .map(|&w| if w == u32::MAX { w } else { w + offset }),
+        );
+        self.number_density.extend_from_slice(&other.number_density);
+        self.free_surface.extend_from_slice(&other.free_surface);
+    }
+
     /// Keeps the particles with `keep[i]` and drops the others, in order;
     /// the dummies' `wall_ref` indices follow their walls. A dropped wall
     /// particle leaves its dummies without a reference (`u32::MAX`).
@@ -138,6 +157,21 @@ impl Particles {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn extend_shifts_the_dummy_references() {
+        let mut a = Particles::default();
+        a.push([0.0, 0.0], Kind::Fluid, 0.1);
+        let mut b = Particles::default();
+        b.push([1.0, 0.0], Kind::Wall, 0.1);
+        b.push([1.1, 0.0], Kind::Dummy, 0.1);
+        b.wall_ref[1] = 0;
+        a.extend(&b);
+        assert_eq!(a.len(), 3);
+        assert_eq!(a.wall_ref, vec![u32::MAX, u32::MAX, 1]);
+        assert_eq!(a.pos[2], [1.1, 0.0]);
+        assert_eq!(a.kind[2], Kind::Dummy);
+    }
 
     #[test]
     fn retain_keeps_order_and_remaps_dummy_references() {
