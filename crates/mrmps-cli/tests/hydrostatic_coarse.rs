@@ -153,9 +153,10 @@ fn coarse_two_size_tank_is_hydrostatic_across_the_interface() {
     let binned = h["binned_error"].as_f64().unwrap();
     let rms = h["rms_velocity"].as_f64().unwrap();
     assert_eq!(h["deep_surface_particles"], 0);
-    // Stated tolerances (measured at this resolution: slope 0.56 %, binned
-    // 0.84 %, RMS 5.9e-4 m/s; docs/VALIDATION.md): slope and binned error within
-    // 1.5 %, RMS velocity under 0.002 m/s.
+    // Stated tolerances (measured at this resolution with the graded walls of
+    // the case: slope 0.48 %, binned 0.89 %, RMS 5.1e-4 m/s; fine walls
+    // throughout: 0.56 %, 0.84 %, 5.9e-4 m/s; docs/VALIDATION.md): slope and
+    // binned error within 1.5 %, RMS velocity under 0.002 m/s.
     assert!((slope - 1.0).abs() < 0.015, "slope ratio {slope}");
     assert!(binned < 0.015, "binned error {binned}");
     assert!(rms < 0.002, "rms velocity {rms} m/s");
