@@ -77,6 +77,24 @@ pub enum LaplacianCorrection {
     Interface,
 }
 
+/// Where the divergence of eq. 7 (the PPE source) gets the first-order
+/// correction of the gradient (operators/divergence.rs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum DivergenceCorrection {
+    /// Eq. 7 as it is.
+    #[default]
+    None,
+    /// At particles with a neighbour of another size within r_e,ij, where eq. 7
+    /// misses a linear field by up to 15 % (the raw gradient's error).
+    Mixed,
+    /// At every fluid and wall particle off the free surface whose moment
+    /// matrix is well conditioned (as the gradient correction).
+    /// Measured on A2 (docs/VALIDATION.md): either scope leaves the residual
+    /// kinetic energy within 10 % of the uncorrected run; hence not the default.
+    Interior,
+}
+
 /// First-order correction of the pressure gradient (operators/correction.rs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
@@ -294,6 +312,8 @@ pub struct SolverParams {
     pub correction_min_eigenvalue: f64,
     /// First-moment correction of the PPE Laplacian between sizes.
     pub laplacian_correction: LaplacianCorrection,
+    /// First-order correction of the divergence in the PPE source.
+    pub divergence_correction: DivergenceCorrection,
     /// Free-surface test.
     pub surface: SurfaceDetection,
     /// α of eq. 13 in units of |F|⁰.
@@ -340,6 +360,7 @@ impl Default for SolverParams {
             gradient_correction: GradientCorrection::Interior,
             correction_min_eigenvalue: 0.8,
             laplacian_correction: LaplacianCorrection::Off,
+            divergence_correction: DivergenceCorrection::None,
             surface: SurfaceDetection::VectorAndDensity,
             surface_alpha: 0.9,
             surface_beta_low: 0.8,

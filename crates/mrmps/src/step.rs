@@ -13,11 +13,13 @@ use crate::error::SimError;
 use crate::neighbors::{self, NeighborList};
 use crate::operators::correction::{self, inverse_moment_matrices};
 use crate::operators::{
-    divergence, laplacian_first_moment_leak, laplacian_vector, number_density, pressure_gradient,
+    divergence_corrected, laplacian_first_moment_leak, laplacian_vector, number_density,
+    pressure_gradient,
 };
 use crate::params::{
-    ClampScope, CourantSpacing, DensityTermStep, DummyPressure, GradientCorrection,
-    LaplacianCorrection, LeavePolicy, Physics, SolverParams, StabilizerStage, TimeParams,
+    ClampScope, CourantSpacing, DensityTermStep, DivergenceCorrection, DummyPressure,
+    GradientCorrection, LaplacianCorrection, LeavePolicy, Physics, SolverParams, StabilizerStage,
+    TimeParams,
 };
 use crate::particles::{Kind, Particles};
 use crate::pressure::assemble::PpeCoefficients;
@@ -276,14 +278,38 @@ impl Simulation {
                 p.kind[i] != Kind::Dummy && test.is_surface(n_star[i], f_star[i], pairs.own(i))
             })
             .collect();
-        let div = divergence(&pos_star, &vel_star, short, &pairs, |i| {
-            p.kind[i] != Kind::Dummy
-        });
         let dt_density = match self.solver.gamma_step {
             DensityTermStep::Ceiling => self.dt_max.max(dt),
             DensityTermStep::Current => dt,
         };
         let mixed = mixed_neighbourhoods(&p.pos, short, &pairs);
+        let include = |j: usize| {
+            !(p.kind[j] == Kind::Dummy && self.solver.dummy_pressure == DummyPressure::Excluded)
+        };
+        let div_scope = self.solver.divergence_correction;
+        let div_inverse = (div_scope != DivergenceCorrection::None).then(|| {
+            inverse_moment_matrices(
+                &pos_star,
+                short,
+                &pairs,
+                self.solver.correction_min_eigenvalue,
+                |i| {
+                    p.kind[i] != Kind::Dummy
+                        && !free_surface[i]
+                        && (div_scope == DivergenceCorrection::Interior
+                            || mixed.as_ref().is_some_and(|m| m[i]))
+                },
+                include,
+            )
+        });
+        let div = divergence_corrected(
+            &pos_star,
+            &vel_star,
+            short,
+            &pairs,
+            div_inverse.as_deref(),
+            |i| p.kind[i] != Kind::Dummy,
+        );
         // Deferred first-moment correction of the Laplacian: the leak of the last
         // pressure at the interface rows moves to the source.
         let leak = (self.solver.laplacian_correction == LaplacianCorrection::Interface
@@ -378,9 +404,6 @@ impl Simulation {
                 }
             }
         }
-        let include = |j: usize| {
-            !(p.kind[j] == Kind::Dummy && self.solver.dummy_pressure == DummyPressure::Excluded)
-        };
         let mut grad = pressure_gradient(
             &pos_star,
             &pressure,

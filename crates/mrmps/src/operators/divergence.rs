@@ -1,6 +1,7 @@
 //! Divergence model, eq. 7:
 //! ⟨∇·v⟩_i = (d/n⁰) Σ (v_j − v_i)·(r_j − r_i) W(r_ij) / |r_j − r_i|².
 
+use super::correction::{self, Mat2};
 use super::{offset, DIM};
 use crate::neighbors::NeighborList;
 use crate::resolution::Pairs;
@@ -14,6 +15,22 @@ pub fn divergence(
     pairs: &Pairs,
     want: impl Fn(usize) -> bool + Sync,
 ) -> Vec<f64> {
+    divergence_corrected(pos, vel, list, pairs, None, want)
+}
+
+/// Eq. 7 with the first-order correction of the gradient (correction.rs):
+/// with `inverse[i]` = M_i⁻¹ each pair term (v_j − v_i)·r_ij becomes
+/// (v_j − v_i)·M_i⁻¹ r_ij, the trace of the corrected velocity gradient, exact
+/// for every linear field where M_i is the moment matrix of the same weights.
+/// `None`: eq. 7 as it is.
+pub fn divergence_corrected(
+    pos: &[[f64; 2]],
+    vel: &[[f64; 2]],
+    list: &NeighborList,
+    pairs: &Pairs,
+    inverse: Option<&[Mat2]>,
+    want: impl Fn(usize) -> bool + Sync,
+) -> Vec<f64> {
     let kernel = pairs.kernel();
     (0..pos.len())
         .into_par_iter()
@@ -25,6 +42,7 @@ pub fn divergence(
             for &j in list.of(i) {
                 let j = j as usize;
                 let (d, r) = offset(pos, i, j);
+                let d = inverse.map_or(d, |m| correction::apply(&m[i], d));
                 let c = pairs.pair(i, j);
                 if r >= c.re || r == 0.0 {
                     continue;

@@ -202,6 +202,35 @@ fn laplacian_moments(w: PairWeighting) -> (f64, f64) {
     (second, first)
 }
 
+#[test]
+fn the_corrected_divergence_is_exact_for_a_linear_field_at_the_interface() {
+    let p = two_sizes();
+    let (res, class, list) = setup(&p, PairWeighting::Consistent);
+    let pairs = res.bind(&class);
+    // v = (2x + y, 3y − x): ∇·v = 5.
+    let vel: Vec<[f64; 2]> = p
+        .pos
+        .iter()
+        .map(|q| [2.0 * q[0] + q[1], 3.0 * q[1] - q[0]])
+        .collect();
+    let inv = correction::inverse_moment_matrices(&p.pos, &list, &pairs, 0.5, |_| true, |_| true);
+    let plain = divergence(&p.pos, &vel, &list, &pairs, |_| true);
+    let corrected = divergence_corrected(&p.pos, &vel, &list, &pairs, Some(&inv), |_| true);
+    let worst = |d: &[f64]| {
+        near_interface(&p, 10.0 * L, 5.0 * L)
+            .into_iter()
+            .map(|i| (d[i] - 5.0).abs() / 5.0)
+            .fold(0.0, f64::max)
+    };
+    let (e_plain, e_corrected) = (worst(&plain), worst(&corrected));
+    println!("divergence of a linear field: plain {e_plain:.3}, corrected {e_corrected:.1e}");
+    assert!(e_plain > 0.05, "plain divergence error {e_plain}");
+    assert!(
+        e_corrected < 1e-10,
+        "corrected divergence error {e_corrected}"
+    );
+}
+
 /// Largest error, at the particles within 8 L of the interface, of the
 /// Laplacian of φ (exact value `exact`), without and with the first-moment
 /// correction.

@@ -1,6 +1,8 @@
 //! Laplacian model, eq. 8 with λ of eq. 9:
 //! ⟨∇²φ⟩_i = (2d / (n⁰ λ)) Σ (φ_j − φ_i) W(r_ij), at the Laplacian radius;
-//! between sizes the pair coefficient of eq. 17 (resolution.rs).
+//! between sizes the pair coefficient of eq. 17 (resolution.rs). Also its
+//! first-moment leak, for the optional PPE correction between sizes
+//! (`solver.laplacian_correction`).
 
 use super::offset;
 use crate::neighbors::NeighborList;

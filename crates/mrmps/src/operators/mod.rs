@@ -9,7 +9,7 @@ pub mod gradient;
 pub mod laplacian;
 pub mod number_density;
 
-pub use divergence::divergence;
+pub use divergence::{divergence, divergence_corrected};
 pub use gradient::pressure_gradient;
 pub use laplacian::{laplacian_first_moment_leak, laplacian_scalar, laplacian_vector};
 pub use number_density::number_density;
