@@ -1429,6 +1429,28 @@ size = 0.1
         assert_eq!(scaled.wall_spacing(), 0.025);
     }
 
+    #[test]
+    fn every_shipped_case_loads_without_warnings() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cases");
+        let mut loaded = 0;
+        for entry in std::fs::read_dir(&dir).expect("cases/") {
+            let path = entry.expect("entry").path();
+            if path.extension().is_some_and(|e| e == "toml") {
+                let text = std::fs::read_to_string(&path).expect("read");
+                let l = parse_str(&text, &path.display().to_string(), &[], 1.0)
+                    .unwrap_or_else(|e| panic!("{}: {}", path.display(), e.0));
+                assert!(
+                    l.warnings.is_empty(),
+                    "{}: {:?}",
+                    path.display(),
+                    l.warnings
+                );
+                loaded += 1;
+            }
+        }
+        assert!(loaded >= 6, "{loaded} cases");
+    }
+
     /// GOOD (0.1 m fluid) with 0.05 m walls below y = 0.3 m, 0.1 m above.
     fn wall_zoned(spacing: &str) -> String {
         GOOD.replace("spacing = 0.1\n", "spacing = 0.1\nwall_spacing = 0.05\n")
