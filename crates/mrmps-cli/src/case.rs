@@ -9,7 +9,7 @@
 //! out of date when a parameter is added.
 
 use mrmps::geometry::{
-    add_graded_tank_walls, add_tank_walls, fill_block_zoned, FluidBlock, Tank, Zone,
+    add_graded_tank_walls, add_tank_walls, fill_block_zoned, wall_stretches, FluidBlock, Tank, Zone,
 };
 use mrmps::params::{Physics, SolverParams, TimeParams};
 use mrmps::probes::Probe;
@@ -1129,6 +1129,29 @@ fn warnings(c: &Case) -> Issues {
             ),
         ));
     }
+    if !g.wall_zones.is_empty() && c.wall_spacings().all(finite_positive) {
+        let tank = Tank {
+            width: g.tank_width,
+            height: g.tank_height,
+        };
+        for st in wall_stretches(&tank, c.wall_spacing(), &library_zones(&g.wall_zones)) {
+            let k = (st.to - st.from) / st.spacing;
+            if (k - k.round()).abs() > 1e-6 {
+                let n = (k + 1e-9).round().max(1.0);
+                ws.push((
+                    key(&["geometry", "wall_zones"]),
+                    format!(
+                        "the {:?} wall from {} to {} m is {k:.4} spacings (L = {} m), not a whole number: its {n} wall particles are spread {:.6} m apart instead of L; put the wall zone edges on that wall's lattice lines",
+                        st.line,
+                        st.from,
+                        st.to,
+                        st.spacing,
+                        (st.to - st.from) / n
+                    ),
+                ));
+            }
+        }
+    }
     let l = g.spacing;
     if !g.zones.is_empty() {
         let zones = c.zones();
@@ -1489,6 +1512,19 @@ size = 0.1
         assert!(
             e.contains("geometry.wall_zones[0].spacing") && e.contains("positive"),
             "{e}"
+        );
+        // A wall zone edge off the lattice lines of the walls is warned about.
+        let off = parse(
+            &wall_zoned("0.1").replace("[-1.0, 0.3]", "[-1.0, 0.33]"),
+            &[],
+        )
+        .expect("runs");
+        assert!(
+            off.warnings.iter().any(
+                |w| w.contains("geometry.wall_zones") && w.contains("Left wall from 0 to 0.33")
+            ),
+            "{:?}",
+            off.warnings
         );
         // --spacing-scale scales the wall zones too.
         let scaled = parse(&wall_zoned("0.1"), &[]).map(|mut l| {

@@ -159,6 +159,87 @@ pub fn add_tank_walls(p: &mut Particles, tank: &Tank, l: f64, dummy_layers: usiz
     }
 }
 
+/// One of the three wall lines of a tank.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WallLine {
+    /// The floor, y = 0, running in x.
+    Floor,
+    /// The left wall, x = 0, running in y.
+    Left,
+    /// The right wall, x = width, running in y.
+    Right,
+}
+
+impl WallLine {
+    /// (start, direction along, outward normal, length) of the line.
+    fn frame(self, tank: &Tank) -> ([f64; 2], [f64; 2], [f64; 2], f64) {
+        match self {
+            WallLine::Floor => ([0.0, 0.0], [1.0, 0.0], [0.0, -1.0], tank.width),
+            WallLine::Left => ([0.0, 0.0], [0.0, 1.0], [-1.0, 0.0], tank.height),
+            WallLine::Right => ([tank.width, 0.0], [0.0, 1.0], [1.0, 0.0], tank.height),
+        }
+    }
+}
+
+/// A stretch of one wall line with one spacing: along the line from `from` to
+/// `to` [m] (from its start: x for the floor, y for the side walls).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WallStretch {
+    /// The line.
+    pub line: WallLine,
+    /// Start along the line [m].
+    pub from: f64,
+    /// End along the line [m].
+    pub to: f64,
+    /// Wall spacing of the stretch [m].
+    pub spacing: f64,
+}
+
+/// The stretches of `add_graded_tank_walls`, floor first, then left and right,
+/// each in order along its line: a point takes the spacing of the last of
+/// `zones` that holds it strictly, else `base`; stretch ends are the zone edges.
+pub fn wall_stretches(tank: &Tank, base: f64, zones: &[Zone]) -> Vec<WallStretch> {
+    let mut out = Vec::new();
+    for line in [WallLine::Floor, WallLine::Left, WallLine::Right] {
+        let (start, along, _, len) = line.frame(tank);
+        let at = |s: f64| [start[0] + along[0] * s, start[1] + along[1] * s];
+        let spacing_at = |s: f64| {
+            zones
+                .iter()
+                .rev()
+                .find(|z| z.contains(at(s)))
+                .map_or(base, |z| z.spacing)
+        };
+        let axis = usize::from(along[1] != 0.0);
+        let mut cuts = vec![0.0, len];
+        for z in zones {
+            for e in [z.origin[axis], z.origin[axis] + z.size[axis]] {
+                let e = e - start[axis];
+                if e > 0.0 && e < len {
+                    cuts.push(e);
+                }
+            }
+        }
+        cuts.sort_by(f64::total_cmp);
+        cuts.dedup_by(|b, a| (*b - *a).abs() < 1e-12);
+        let mut stretches: Vec<WallStretch> = Vec::new();
+        for c in cuts.windows(2) {
+            let spacing = spacing_at(0.5 * (c[0] + c[1]));
+            match stretches.last_mut() {
+                Some(last) if last.spacing == spacing => last.to = c[1],
+                _ => stretches.push(WallStretch {
+                    line,
+                    from: c[0],
+                    to: c[1],
+                    spacing,
+                }),
+            }
+        }
+        out.extend(stretches);
+    }
+    out
+}
+
 /// Adds tank walls whose spacing varies along them (multi-resolution walls).
 /// The tank boundary is three segments, the floor (inner line y = 0) and the
 /// two side walls (x = 0, x = width); a point of a segment takes the spacing of
@@ -179,47 +260,20 @@ pub fn add_graded_tank_walls(
     zones: &[Zone],
     layers_of: impl Fn(f64) -> usize,
 ) {
-    let (w, h) = (tank.width, tank.height);
-    // (start, direction along, outward normal, length) of the floor, left, right.
-    let segments = [
-        ([0.0, 0.0], [1.0, 0.0], [0.0, -1.0], w),
-        ([0.0, 0.0], [0.0, 1.0], [-1.0, 0.0], h),
-        ([w, 0.0], [0.0, 1.0], [1.0, 0.0], h),
-    ];
-    // First and last stretch spacing of each segment, for the corners.
+    let w = tank.width;
+    let stretches = wall_stretches(tank, base, zones);
+    // First and last stretch spacing of the floor, left and right lines.
     let mut ends = [[base; 2]; 3];
-    for (k, &(start, along, out, len)) in segments.iter().enumerate() {
+    for (k, line) in [WallLine::Floor, WallLine::Left, WallLine::Right]
+        .into_iter()
+        .enumerate()
+    {
+        let (start, along, out, _) = line.frame(tank);
         let at = |s: f64| [start[0] + along[0] * s, start[1] + along[1] * s];
-        let spacing_at = |s: f64| {
-            zones
-                .iter()
-                .rev()
-                .find(|z| z.contains(at(s)))
-                .map_or(base, |z| z.spacing)
-        };
-        // Stretch ends: the zone edges along the segment.
-        let axis = usize::from(along[1] != 0.0);
-        let mut cuts = vec![0.0, len];
-        for z in zones {
-            for e in [z.origin[axis], z.origin[axis] + z.size[axis]] {
-                let e = e - start[axis];
-                if e > 0.0 && e < len {
-                    cuts.push(e);
-                }
-            }
-        }
-        cuts.sort_by(f64::total_cmp);
-        cuts.dedup_by(|b, a| (*b - *a).abs() < 1e-12);
-        let mut stretches: Vec<(f64, f64, f64)> = Vec::new();
-        for c in cuts.windows(2) {
-            let l = spacing_at(0.5 * (c[0] + c[1]));
-            match stretches.last_mut() {
-                Some(last) if last.2 == l => last.1 = c[1],
-                _ => stretches.push((c[0], c[1], l)),
-            }
-        }
-        ends[k] = [stretches[0].2, stretches[stretches.len() - 1].2];
-        for &(a, b, l) in &stretches {
+        let mine: Vec<&WallStretch> = stretches.iter().filter(|s| s.line == line).collect();
+        ends[k] = [mine[0].spacing, mine[mine.len() - 1].spacing];
+        for s in &mine {
+            let (a, b, l) = (s.from, s.to, s.spacing);
             let n = (((b - a) / l + 1e-9).round() as usize).max(1);
             let ds = (b - a) / n as f64;
             for i in 0..n {
