@@ -1129,6 +1129,29 @@ fn warnings(c: &Case) -> Issues {
             ),
         ));
     }
+    let (w, h) = (g.tank_width, g.tank_height);
+    for (k, z) in g.wall_zones.iter().enumerate() {
+        let (lo, hi) = (z.origin, [z.origin[0] + z.size[0], z.origin[1] + z.size[1]]);
+        // Strictly inside in one coordinate, overlapping the line in the other.
+        let inside = |v: f64, d: usize| lo[d] < v && v < hi[d];
+        let overlaps = |a: f64, b: f64, d: usize| lo[d] < b && hi[d] > a;
+        let floor = inside(0.0, 1) && overlaps(0.0, w, 0);
+        let left = inside(0.0, 0) && overlaps(0.0, h, 1);
+        let right = inside(w, 0) && overlaps(0.0, h, 1);
+        if !(floor || left || right) {
+            ws.push((
+                vec![
+                    Seg::Key("geometry".into()),
+                    Seg::Key("wall_zones".into()),
+                    Seg::Index(k),
+                ],
+                format!(
+                    "origin {:?}, size {:?} crosses none of the wall lines (the floor y = 0 for x in 0..{w}, the side walls x = 0 and x = {w} for y in 0..{h}): it changes no wall particle; let it reach past the line it is meant for",
+                    z.origin, z.size
+                ),
+            ));
+        }
+    }
     if !g.wall_zones.is_empty() && c.wall_spacings().all(finite_positive) {
         let tank = Tank {
             width: g.tank_width,
@@ -1512,6 +1535,16 @@ size = 0.1
         assert!(
             e.contains("geometry.wall_zones[0].spacing") && e.contains("positive"),
             "{e}"
+        );
+        // A wall zone that crosses no wall line is warned about.
+        let none =
+            parse(&wall_zoned("0.1").replace("[-1.0, 0.3]", "[5.0, 5.0]"), &[]).expect("runs");
+        assert!(
+            none.warnings
+                .iter()
+                .any(|w| w.contains("geometry.wall_zones[0]") && w.contains("crosses none")),
+            "{:?}",
+            none.warnings
         );
         // A wall zone edge off the lattice lines of the walls is warned about.
         let off = parse(
