@@ -1064,9 +1064,14 @@ fn sensor_sees_a_wall(c: &Case, x: f64, y: f64, size: f64) -> bool {
     if g.wall_zones.is_empty() {
         return wall_sensor_sees_a_wall(g.tank_width, g.tank_height, c.wall_spacing(), x, y, size);
     }
+    // Building the walls is only safe for a valid geometry of a sane size
+    // (the wall count is bounded by the finest wall spacing's).
+    let finest = c.wall_spacings().fold(f64::INFINITY, f64::min);
     let valid = finite_positive(g.tank_width)
         && finite_positive(g.tank_height)
-        && c.wall_spacings().all(finite_positive);
+        && finite_positive(finest)
+        && (2.0 * g.tank_height + g.tank_width) / finest * (c.dummy_layers() as f64 + 1.0)
+            < MAX_PARTICLES;
     if !valid {
         return true; // the geometry errors say what is wrong
     }
@@ -1444,7 +1449,8 @@ size = 0.1
         // ((2.1·0.1 + 2.1·0.05)/2 − 0.05 + 0.025)/0.05 = 2.65 → 3 layers; the fine
         // fluid needs its Laplacian radius, 4, which wins.
         assert_eq!(c.dummy_layers(), 4);
-        // Coarser fluid needs more than the walls' own size: at 0.3 (6 L_w), ((2.1·0.3 + 2.1·0.05)/2 − 0.15 + 0.025)/0.05 = 4.85 → 5.
+        // Coarser fluid needs more than the walls' own size: at 0.3 (6 L_w),
+        // ((2.1·0.3 + 2.1·0.05)/2 − 0.15 + 0.025)/0.05 = 4.85 → 5.
         let coarser = parse(
             &zoned("origin = [0.0, 0.0]\nsize = [1.0, 0.2]\nspacing = 0.05")
                 .replace("spacing = 0.1", "spacing = 0.3"),
@@ -1473,28 +1479,6 @@ size = 0.1
         .case;
         assert_eq!(scaled.geometry.zones[0].spacing, 0.025);
         assert_eq!(scaled.wall_spacing(), 0.025);
-    }
-
-    #[test]
-    fn every_shipped_case_loads_without_warnings() {
-        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cases");
-        let mut loaded = 0;
-        for entry in std::fs::read_dir(&dir).expect("cases/") {
-            let path = entry.expect("entry").path();
-            if path.extension().is_some_and(|e| e == "toml") {
-                let text = std::fs::read_to_string(&path).expect("read");
-                let l = parse_str(&text, &path.display().to_string(), &[], 1.0)
-                    .unwrap_or_else(|e| panic!("{}: {}", path.display(), e.0));
-                assert!(
-                    l.warnings.is_empty(),
-                    "{}: {:?}",
-                    path.display(),
-                    l.warnings
-                );
-                loaded += 1;
-            }
-        }
-        assert!(loaded >= 6, "{loaded} cases");
     }
 
     /// GOOD (0.1 m fluid) with 0.05 m walls below y = 0.3 m, 0.1 m above.
@@ -1633,19 +1617,19 @@ size = 0.1
     fn the_good_case_and_the_shipped_cases_pass() {
         let l = parse(GOOD, &[]).expect("good case");
         assert!(l.warnings.is_empty(), "{:?}", l.warnings);
-        for name in [
-            "hydrostatic_a1",
-            "hydrostatic_a2",
-            "dam_break_single",
-            "dam_break_multi",
-            "dam_break_ko",
-        ] {
-            let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-                .join("../../cases")
-                .join(format!("{name}.toml"));
-            let l = load_scaled(&path, &[], 1.0).expect(name);
-            assert!(l.warnings.is_empty(), "{name}: {:?}", l.warnings);
+        // Every case file shipped in cases/.
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cases");
+        let mut loaded = 0;
+        for entry in std::fs::read_dir(&dir).expect("cases/") {
+            let path = entry.expect("entry").path();
+            if path.extension().is_some_and(|e| e == "toml") {
+                let name = path.display().to_string();
+                let l = load_scaled(&path, &[], 1.0).unwrap_or_else(|e| panic!("{name}: {}", e.0));
+                assert!(l.warnings.is_empty(), "{name}: {:?}", l.warnings);
+                loaded += 1;
+            }
         }
+        assert!(loaded >= 6, "{loaded} cases");
     }
 
     #[test]

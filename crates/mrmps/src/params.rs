@@ -86,7 +86,7 @@ pub enum DivergenceCorrection {
     #[default]
     None,
     /// At particles with a neighbour of another size within r_e,ij, where eq. 7
-    /// misses a linear field by up to 15 % (the raw gradient's error).
+    /// misses a linear field by up to 11 % (operators/interface_tests.rs).
     Mixed,
     /// At every fluid and wall particle off the free surface whose moment
     /// matrix is well conditioned (as the gradient correction).

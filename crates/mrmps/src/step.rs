@@ -414,14 +414,19 @@ impl Simulation {
             include,
         );
         if self.solver.gradient_correction == GradientCorrection::Interior {
-            let inv = inverse_moment_matrices(
-                &pos_star,
-                short,
-                &pairs,
-                self.solver.correction_min_eigenvalue,
-                |i| is_fluid(i) && !free_surface[i],
-                include,
-            );
+            // The divergence's matrices, where they cover every fluid particle
+            // off the surface, are these (same positions, weights and test).
+            let inv = match div_inverse {
+                Some(inv) if div_scope == DivergenceCorrection::Interior => inv,
+                _ => inverse_moment_matrices(
+                    &pos_star,
+                    short,
+                    &pairs,
+                    self.solver.correction_min_eigenvalue,
+                    |i| is_fluid(i) && !free_surface[i],
+                    include,
+                ),
+            };
             for (g, m) in grad.iter_mut().zip(&inv) {
                 *g = correction::apply(m, *g);
             }
