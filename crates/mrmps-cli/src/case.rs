@@ -995,7 +995,9 @@ fn probe_issues(c: &Case, is: &mut Issues) {
                 at("name"),
                 format!("{name:?}: must be a non-empty column name without commas, quotes or line breaks"),
             ));
-        } else if ["t", "dt", "kinetic_energy"].contains(&name) {
+        } else if ["t", "dt", "kinetic_energy"].contains(&name)
+            || name.starts_with(crate::run::KINETIC_ENERGY_BY_SIZE)
+        {
             is.push((
                 at("name"),
                 format!("\"{name}\" is reserved (a timeseries.csv column): choose another"),
@@ -1757,6 +1759,8 @@ size = 0.1
         assert!(e.contains("at least 3 dummy layers"), "{e}");
         let e = err(GOOD, &["probes[1].name=p"]);
         assert!(e.contains("used by two probes"), "{e}");
+        let e = err(GOOD, &["probes[1].name=kinetic_energy_L0.01"]);
+        assert!(e.contains("is reserved (a timeseries.csv column)"), "{e}");
         let e = err(GOOD, &["geometry.spacing=1e-6"]);
         assert!(e.contains("particles, more than"), "{e}");
         let l = parse(GOOD, &["geometry.spacing=0.15"]).expect("runs");

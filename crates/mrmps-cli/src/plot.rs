@@ -1098,13 +1098,33 @@ fn plot_timeseries(
         .position(|c| c == "t")
         .ok_or_else(|| format!("{}: no column `t`", ts_path.display()))?;
     let mut written = Vec::new();
+    let points = |col: usize| rows.iter().map(|r| (r[t_col], r[col])).collect();
+    // The kinetic energy of each particle size goes into the plot of the total.
+    let by_size: Vec<Series> = header
+        .iter()
+        .enumerate()
+        .filter_map(|(c, name)| {
+            let l = name.strip_prefix(crate::run::KINETIC_ENERGY_BY_SIZE)?;
+            Some(Series {
+                label: format!("L = {l} m"),
+                points: points(c),
+                style: SeriesStyle::Line,
+            })
+        })
+        .collect();
     for (col, name) in header.iter().enumerate().filter(|(c, _)| *c != t_col) {
-        let points = rows.iter().map(|r| (r[t_col], r[col])).collect();
-        let series = [Series {
+        if name.starts_with(crate::run::KINETIC_ENERGY_BY_SIZE) {
+            continue;
+        }
+        let mut series = vec![Series {
             label: String::new(), // the title and y label name the column
-            points,
+            points: points(col),
             style: SeriesStyle::Line,
         }];
+        if name == "kinetic_energy" && !by_size.is_empty() {
+            series[0].label = "all fluid".into();
+            series.extend(by_size.iter().cloned());
+        }
         let (file, title, y_label, log_y) = describe_column(name);
         let path = out_dir.join(file);
         line_plot(&path, &title, "t [s]", &y_label, &series, log_y)?;
@@ -1360,20 +1380,24 @@ mod tests {
     #[test]
     fn plot_run_writes_all_plots() {
         let dir = temp_dir("run");
-        let cols: Vec<String> = ["t", "dt", "kinetic_energy", "gauge h1"]
-            .iter()
-            .map(|s| s.to_string())
-            .collect();
+        // A two-size run: its per-size kinetic energies join kinetic_energy.png.
+        let cols: Vec<String> = [
+            "t",
+            "dt",
+            "kinetic_energy",
+            "kinetic_energy_L0.01",
+            "kinetic_energy_L0.02",
+            "gauge h1",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
         let mut csv = CsvWriter::create(&dir.join("timeseries.csv"), &cols).expect("csv");
         for i in 0..100 {
             let t = i as f64 * 0.01;
-            csv.write_row(&[
-                t,
-                1e-4 * (1.0 + t),
-                (t * 3.0).sin().abs() * 10.0,
-                0.6 - 0.3 * t,
-            ])
-            .expect("row");
+            let ke = (t * 3.0).sin().abs() * 10.0;
+            csv.write_row(&[t, 1e-4 * (1.0 + t), ke, 0.3 * ke, 0.7 * ke, 0.6 - 0.3 * t])
+                .expect("row");
         }
         let (pos, p, kind) = dam_break(50, 100, 0.006);
         fs::create_dir_all(dir.join("frames")).expect("frames dir");

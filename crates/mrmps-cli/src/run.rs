@@ -213,30 +213,63 @@ struct Writers {
     csv: CsvWriter,
     pvd: PvdSeries,
     frame: u64,
+    /// The fluid's particle sizes when it has several, each with its own
+    /// kinetic-energy column; empty for a single-resolution run.
+    fluid_sizes: Vec<f64>,
 }
 
-fn columns(case: &Case) -> Vec<String> {
+/// The fluid's distinct spacings, ascending, when there are several.
+fn fluid_sizes(p: &Particles) -> Vec<f64> {
+    let fluid: Vec<f64> = (0..p.len())
+        .filter(|&i| p.kind[i] == Kind::Fluid)
+        .map(|i| p.spacing[i])
+        .collect();
+    let sizes = mrmps::resolution::distinct_spacings(&fluid);
+    if sizes.len() > 1 {
+        sizes
+    } else {
+        Vec::new()
+    }
+}
+
+/// The timeseries.csv column of the kinetic energy of the fluid of spacing `l`.
+pub fn kinetic_energy_column(l: f64) -> String {
+    format!("{KINETIC_ENERGY_BY_SIZE}{l}")
+}
+
+/// The prefix of the per-size kinetic-energy columns (`kinetic_energy_L0.01`).
+pub const KINETIC_ENERGY_BY_SIZE: &str = "kinetic_energy_L";
+
+fn columns(case: &Case, fluid_sizes: &[f64]) -> Vec<String> {
     let mut columns = vec!["t".to_string(), "dt".into(), "kinetic_energy".into()];
+    columns.extend(fluid_sizes.iter().map(|&l| kinetic_energy_column(l)));
     columns.extend(case.probes.iter().map(|p| p.name().to_string()));
     columns
 }
 
 impl Writers {
-    fn open(dir: &Path, case: &Case) -> std::io::Result<Self> {
+    fn open(dir: &Path, case: &Case, fluid_sizes: Vec<f64>) -> std::io::Result<Self> {
         std::fs::create_dir_all(dir.join("frames"))?;
         Ok(Self {
             dir: dir.to_path_buf(),
-            csv: CsvWriter::create(&dir.join(TIMESERIES), &columns(case))?,
+            csv: CsvWriter::create(&dir.join(TIMESERIES), &columns(case, &fluid_sizes))?,
             pvd: PvdSeries::new(&dir.join(PVD)),
             frame: 0,
+            fluid_sizes,
         })
     }
 
     /// Reopens the outputs of a run resumed at time `t`: rows and frames after
     /// `t` are dropped, the next frame is number `frame`.
-    fn resume(dir: &Path, case: &Case, t: f64, frame: u64) -> std::io::Result<Self> {
+    fn resume(
+        dir: &Path,
+        case: &Case,
+        fluid_sizes: Vec<f64>,
+        t: f64,
+        frame: u64,
+    ) -> std::io::Result<Self> {
         std::fs::create_dir_all(dir.join("frames"))?;
-        let csv = CsvWriter::resume_at(&dir.join(TIMESERIES), &columns(case), t)?;
+        let csv = CsvWriter::resume_at(&dir.join(TIMESERIES), &columns(case, &fluid_sizes), t)?;
         let mut pvd = match PvdSeries::from_existing(&dir.join(PVD)) {
             Ok(p) => p,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => PvdSeries::new(&dir.join(PVD)),
@@ -249,6 +282,7 @@ impl Writers {
             csv,
             pvd,
             frame,
+            fluid_sizes,
         })
     }
 
@@ -258,6 +292,10 @@ impl Writers {
             dt,
             sim.particles.kinetic_energy(sim.physics.density),
         ];
+        row.extend(
+            sim.particles
+                .kinetic_energy_by_size(sim.physics.density, &self.fluid_sizes),
+        );
         row.extend(case.probes.iter().map(|p| p.measure(&sim.particles)));
         self.csv.write_row(&row)
     }
@@ -351,7 +389,7 @@ pub fn run(case: &Case, dir: &Path, opts: &Options) -> Result<Outcome, RunError>
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io_err(e)),
         _ => {}
     }
-    let mut out = Writers::open(dir, case).map_err(io_err)?;
+    let mut out = Writers::open(dir, case, fluid_sizes(&sim.particles)).map_err(io_err)?;
     // The case as run (overrides and --spacing-scale applied), for reproducibility,
     // for post-processing (`mrmps validate` reads the geometry from it) and for
     // the checkpoints.
@@ -460,7 +498,8 @@ pub fn resume(
         .state
         .restore(case.physics, case.solver, case.time, case.domain())
         .map_err(|e| RunError::BadInput(format!("{}: {e}", path.display())))?;
-    let out = Writers::resume(dir, &case, t0, state.frames_written).map_err(|e| {
+    let sizes = fluid_sizes(&sim.particles);
+    let out = Writers::resume(dir, &case, sizes, t0, state.frames_written).map_err(|e| {
         if e.kind() == std::io::ErrorKind::InvalidData || e.kind() == std::io::ErrorKind::NotFound {
             RunError::BadInput(format!("cannot resume in {}: {e}", dir.display()))
         } else {

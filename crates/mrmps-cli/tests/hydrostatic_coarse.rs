@@ -161,6 +161,32 @@ fn coarse_two_size_tank_is_hydrostatic_across_the_interface() {
     assert!(binned < 0.015, "binned error {binned}");
     assert!(rms < 0.002, "rms velocity {rms} m/s");
 
+    // The time series splits the kinetic energy by particle size, and the parts
+    // add up to the total on every row.
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(
+        &header[..5],
+        &[
+            "t",
+            "dt",
+            "kinetic_energy",
+            "kinetic_energy_L0.025",
+            "kinetic_energy_L0.05"
+        ]
+    );
+    let mut rows = 0;
+    for line in lines {
+        let r: Vec<f64> = line.split(',').map(|v| v.parse().unwrap()).collect();
+        assert!(
+            (r[3] + r[4] - r[2]).abs() <= 1e-9 * r[2],
+            "row {line}: the sizes' kinetic energies do not add up"
+        );
+        rows += 1;
+    }
+    assert!(rows > 100);
+
     // The last frame: particles within 0.15 m of the interface (y = 0.4 m).
     let pvd = mrmps::io::PvdSeries::from_existing(&out.join("frames.pvd")).expect("frames.pvd");
     let (_, last) = pvd.frames().last().cloned().expect("a frame");

@@ -128,6 +128,25 @@ impl Particles {
             .sum()
     }
 
+    /// Kinetic energy of the fluid per unit depth [J/m] of each particle size
+    /// in `sizes` (the size classes, `resolution::distinct_spacings`): where a
+    /// multi-resolution run keeps its energy. A fluid particle whose spacing is
+    /// in none of them counts nowhere.
+    pub fn kinetic_energy_by_size(&self, density: f64, sizes: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; sizes.len()];
+        for i in (0..self.len()).filter(|&i| self.kind[i] == Kind::Fluid) {
+            let s = self.spacing[i];
+            if let Some(c) = sizes
+                .iter()
+                .position(|&x| crate::resolution::same_size(x, s))
+            {
+                let v = self.vel[i];
+                out[c] += 0.5 * self.mass(i, density) * (v[0] * v[0] + v[1] * v[1]);
+            }
+        }
+        out
+    }
+
     /// Root mean square fluid velocity [m/s].
     pub fn rms_velocity(&self) -> f64 {
         let (mut s, mut n) = (0.0, 0usize);
@@ -157,6 +176,24 @@ impl Particles {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn kinetic_energy_by_size_splits_the_total() {
+        let mut p = Particles::default();
+        p.push([0.0, 0.0], Kind::Fluid, 0.01);
+        p.push([1.0, 0.0], Kind::Fluid, 0.02);
+        p.push([2.0, 0.0], Kind::Fluid, 0.02 * (1.0 + 1e-12));
+        p.push([3.0, 0.0], Kind::Wall, 0.01);
+        p.vel = vec![[3.0, 4.0], [1.0, 0.0], [0.0, -2.0], [9.0, 9.0]];
+        let by = p.kinetic_energy_by_size(1000.0, &[0.01, 0.02]);
+        // ½ ρ L² |u|²: 0.5 · 1000 · 1e-4 · 25, then 0.5 · 1000 · 4e-4 · (1 + 4).
+        assert!((by[0] - 1.25).abs() < 1e-12, "{by:?}");
+        assert!((by[1] - 1.0).abs() < 1e-9, "{by:?}");
+        let total = p.kinetic_energy(1000.0);
+        assert!((by.iter().sum::<f64>() - total).abs() < 1e-9 * total);
+        // A size outside the classes counts nowhere; the wall never counts.
+        assert_eq!(p.kinetic_energy_by_size(1000.0, &[0.03]), vec![0.0]);
+    }
 
     #[test]
     fn extend_shifts_the_dummy_references() {

@@ -79,6 +79,11 @@ pub struct Resolution {
     pairs: Vec<PairConstants>,
 }
 
+/// Whether two spacings are one size class (equal within a relative 1e-9).
+pub fn same_size(a: f64, b: f64) -> bool {
+    (a - b).abs() <= SAME_SIZE * a.abs().max(b.abs())
+}
+
 /// The distinct spacings among `spacing`, ascending (within a relative 1e-9).
 pub fn distinct_spacings(spacing: &[f64]) -> Vec<f64> {
     let mut v: Vec<f64> = spacing.to_vec();
