@@ -10,6 +10,19 @@ use std::path::Path;
 
 /// Depth bins of the profile plots.
 const BINS: usize = 50;
+/// The span at the end of the run over which the kinetic energy is averaged [s].
+const LAST_SPAN: f64 = 1.0;
+
+/// Mean of the values of `points` (t, v) with t within `span` of the last t.
+fn mean_of_last(points: &[(f64, f64)], span: f64) -> Option<f64> {
+    let t_last = points.last()?.0;
+    let tail: Vec<f64> = points
+        .iter()
+        .filter(|p| p.0 >= t_last - span * (1.0 + 1e-9))
+        .map(|p| p.1)
+        .collect();
+    (!tail.is_empty()).then(|| tail.iter().sum::<f64>() / tail.len() as f64)
+}
 /// Band on each side of a zone edge over which the jump is averaged, in
 /// spacings of the particles on that side.
 const JUMP_BAND_SPACINGS: f64 = 3.0;
@@ -138,6 +151,19 @@ pub(super) fn hydrostatic(
             .as_ref()
             .map(|k| k.iter().map(|p| p.1).fold(0.0, f64::max));
         let ke_end = ke.as_ref().and_then(|k| k.last().map(|p| p.1));
+        // The value at the end scatters (by up to 1.6 times in A2); the mean
+        // over the last second does not, and by particle size it says where
+        // a multi-resolution tank keeps its energy.
+        let ke_last = ke.as_deref().and_then(|k| mean_of_last(k, LAST_SPAN));
+        let ke_last_by_size: serde_json::Map<String, Value> = r
+            .header
+            .iter()
+            .filter_map(|c| c.strip_prefix(crate::run::KINETIC_ENERGY_BY_SIZE))
+            .filter_map(|l| {
+                let k = r.series(&crate::run::kinetic_energy_column_named(l))?;
+                Some((l.to_string(), json!(mean_of_last(&k, LAST_SPAN))))
+            })
+            .collect();
         // Jumps across the zone edges inside the water: the mean deviation in a
         // band above minus the band below, in Pa and in ρ g L_min.
         let jumps: Vec<Value> = r
@@ -167,6 +193,8 @@ pub(super) fn hydrostatic(
             "kinetic_energy_peak": ke_peak,
             "kinetic_energy_end": ke_end,
             "kinetic_energy_end_over_peak": ke_peak.zip(ke_end).map(|(p, e)| e / p),
+            "kinetic_energy_last_second_mean": ke_last,
+            "kinetic_energy_last_second_mean_by_size": ke_last_by_size,
             "zone_edges": jumps,
         }));
     }
@@ -228,16 +256,50 @@ pub(super) fn hydrostatic(
             .get(0)
             .and_then(|e| e["jump_rho_g_l"].as_f64())
     };
-    let rows = vec![
+    let mut sizes: Vec<String> = per_run
+        .iter()
+        .filter_map(|m| m["kinetic_energy_last_second_mean_by_size"].as_object())
+        .flat_map(|o| o.keys().cloned())
+        .collect();
+    sizes.sort_by(|a, b| {
+        let v = |s: &str| s.parse::<f64>().unwrap_or(f64::NAN);
+        v(a).total_cmp(&v(b))
+    });
+    sizes.dedup();
+    let mut rows = vec![
         row("kinetic energy at the end [J/m]", &|m| {
             m["kinetic_energy_end"].as_f64()
         }),
+        row("kinetic energy, mean of the last second [J/m]", &|m| {
+            m["kinetic_energy_last_second_mean"].as_f64()
+        }),
+    ];
+    for l in &sizes {
+        rows.push(row(&format!("  of the fluid of L = {l} m"), &|m| {
+            m["kinetic_energy_last_second_mean_by_size"][l.as_str()].as_f64()
+        }));
+    }
+    rows.extend([
         row("kinetic energy end / peak", &|m| {
             m["kinetic_energy_end_over_peak"].as_f64()
         }),
         row("surface height h [m]", &|m| m["surface_height"].as_f64()),
         row("pressure jump at the first zone edge [ρgL]", &first_jump),
-    ];
+    ]);
     report.table = table(runs, rows);
     Ok(per_run)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mean_of_last_takes_the_last_span_only() {
+        // t = 0, 0.5, …, 3: the last second holds t = 2, 2.5, 3.
+        let points: Vec<(f64, f64)> = (0..=6).map(|k| (0.5 * k as f64, k as f64)).collect();
+        assert_eq!(mean_of_last(&points, 1.0), Some(5.0));
+        assert_eq!(mean_of_last(&points, 10.0), Some(3.0));
+        assert_eq!(mean_of_last(&[], 1.0), None);
+    }
 }
