@@ -233,12 +233,7 @@ fn fluid_sizes(p: &Particles) -> Vec<f64> {
 }
 
 /// The timeseries.csv column of the kinetic energy of the fluid of spacing `l`.
-pub fn kinetic_energy_column(l: f64) -> String {
-    kinetic_energy_column_named(&format!("{l}"))
-}
-
-/// [`kinetic_energy_column`] of a spacing already written as text.
-pub fn kinetic_energy_column_named(l: &str) -> String {
+fn kinetic_energy_column(l: f64) -> String {
     format!("{KINETIC_ENERGY_BY_SIZE}{l}")
 }
 

@@ -12,6 +12,9 @@ use std::path::Path;
 const BINS: usize = 50;
 /// The span at the end of the run over which the kinetic energy is averaged [s].
 const LAST_SPAN: f64 = 1.0;
+/// Band on each side of a zone edge over which the jump is averaged, in
+/// spacings of the particles on that side.
+const JUMP_BAND_SPACINGS: f64 = 3.0;
 
 /// Mean of the values of `points` (t, v) with t within `span` of the last t.
 fn mean_of_last(points: &[(f64, f64)], span: f64) -> Option<f64> {
@@ -23,9 +26,6 @@ fn mean_of_last(points: &[(f64, f64)], span: f64) -> Option<f64> {
         .collect();
     (!tail.is_empty()).then(|| tail.iter().sum::<f64>() / tail.len() as f64)
 }
-/// Band on each side of a zone edge over which the jump is averaged, in
-/// spacings of the particles on that side.
-const JUMP_BAND_SPACINGS: f64 = 3.0;
 
 /// One line plot of the still-tank validation.
 struct Plot {
@@ -158,9 +158,9 @@ pub(super) fn hydrostatic(
         let ke_last_by_size: serde_json::Map<String, Value> = r
             .header
             .iter()
-            .filter_map(|c| c.strip_prefix(crate::run::KINETIC_ENERGY_BY_SIZE))
-            .filter_map(|l| {
-                let k = r.series(&crate::run::kinetic_energy_column_named(l))?;
+            .filter_map(|c| {
+                let l = c.strip_prefix(crate::run::KINETIC_ENERGY_BY_SIZE)?;
+                let k = r.series(c)?;
                 Some((l.to_string(), json!(mean_of_last(&k, LAST_SPAN))))
             })
             .collect();
