@@ -9,7 +9,8 @@
 //! out of date when a parameter is added.
 
 use mrmps::geometry::{
-    add_graded_tank_walls, add_tank_walls, fill_block_zoned, wall_stretches, FluidBlock, Tank, Zone,
+    add_graded_tank_walls, add_tank_walls, fill_block_zoned, wall_stretches, FluidBlock, Tank,
+    WallLine, Zone,
 };
 use mrmps::params::{Physics, SolverParams, TimeParams};
 use mrmps::probes::Probe;
@@ -1137,15 +1138,12 @@ fn warnings(c: &Case) -> Issues {
         ));
     }
     let (w, h) = (g.tank_width, g.tank_height);
-    for (k, z) in g.wall_zones.iter().enumerate() {
-        let (lo, hi) = (z.origin, [z.origin[0] + z.size[0], z.origin[1] + z.size[1]]);
-        // Strictly inside in one coordinate, overlapping the line in the other.
-        let inside = |v: f64, d: usize| lo[d] < v && v < hi[d];
-        let overlaps = |a: f64, b: f64, d: usize| lo[d] < b && hi[d] > a;
-        let floor = inside(0.0, 1) && overlaps(0.0, w, 0);
-        let left = inside(0.0, 0) && overlaps(0.0, h, 1);
-        let right = inside(w, 0) && overlaps(0.0, h, 1);
-        if !(floor || left || right) {
+    let tank = Tank {
+        width: w,
+        height: h,
+    };
+    for (k, z) in library_zones(&g.wall_zones).iter().enumerate() {
+        if !WallLine::ALL.iter().any(|l| l.crossed_by(&tank, z)) {
             ws.push((
                 vec![
                     Seg::Key("geometry".into()),
@@ -1160,10 +1158,6 @@ fn warnings(c: &Case) -> Issues {
         }
     }
     if !g.wall_zones.is_empty() && c.wall_spacings().all(finite_positive) {
-        let tank = Tank {
-            width: g.tank_width,
-            height: g.tank_height,
-        };
         for st in wall_stretches(&tank, c.wall_spacing(), &library_zones(&g.wall_zones)) {
             let k = (st.to - st.from) / st.spacing;
             if (k - k.round()).abs() > 1e-6 {

@@ -171,6 +171,22 @@ pub enum WallLine {
 }
 
 impl WallLine {
+    /// The three lines, in the order `wall_stretches` lists them.
+    pub const ALL: [WallLine; 3] = [WallLine::Floor, WallLine::Left, WallLine::Right];
+
+    /// Whether `zone` gives some stretch of this line its spacing: the line runs
+    /// strictly inside the zone across it and overlaps it along it.
+    pub fn crossed_by(self, tank: &Tank, zone: &Zone) -> bool {
+        let (start, along, _, len) = self.frame(tank);
+        let axis = usize::from(along[1] != 0.0);
+        let across = 1 - axis;
+        let (lo, hi) = (zone.origin, [0, 1].map(|d| zone.origin[d] + zone.size[d]));
+        lo[across] < start[across]
+            && start[across] < hi[across]
+            && lo[axis] < start[axis] + len
+            && hi[axis] > start[axis]
+    }
+
     /// (start, direction along, outward normal, length) of the line.
     fn frame(self, tank: &Tank) -> ([f64; 2], [f64; 2], [f64; 2], f64) {
         match self {
@@ -200,7 +216,7 @@ pub struct WallStretch {
 /// `zones` that holds it strictly, else `base`; stretch ends are the zone edges.
 pub fn wall_stretches(tank: &Tank, base: f64, zones: &[Zone]) -> Vec<WallStretch> {
     let mut out = Vec::new();
-    for line in [WallLine::Floor, WallLine::Left, WallLine::Right] {
+    for line in WallLine::ALL {
         let (start, along, _, len) = line.frame(tank);
         let at = |s: f64| [start[0] + along[0] * s, start[1] + along[1] * s];
         let spacing_at = |s: f64| {
@@ -264,10 +280,7 @@ pub fn add_graded_tank_walls(
     let stretches = wall_stretches(tank, base, zones);
     // First and last stretch spacing of the floor, left and right lines.
     let mut ends = [[base; 2]; 3];
-    for (k, line) in [WallLine::Floor, WallLine::Left, WallLine::Right]
-        .into_iter()
-        .enumerate()
-    {
+    for (k, line) in WallLine::ALL.into_iter().enumerate() {
         let (start, along, out, _) = line.frame(tank);
         let at = |s: f64| [start[0] + along[0] * s, start[1] + along[1] * s];
         let mine: Vec<&WallStretch> = stretches.iter().filter(|s| s.line == line).collect();
@@ -345,6 +358,39 @@ mod tests {
             .collect();
         v.sort_unstable();
         v
+    }
+
+    #[test]
+    fn a_line_is_crossed_by_a_zone_exactly_where_it_gets_a_stretch_of_its_spacing() {
+        let tank = Tank {
+            width: 1.0,
+            height: 1.2,
+        };
+        for (origin, size) in [
+            ([-1.0, 0.4], [3.0, 2.0]),  // both side walls
+            ([-0.1, -0.1], [0.3, 0.2]), // the floor and the left wall
+            ([0.9, 0.5], [0.2, 0.1]),   // the right wall only
+            ([0.2, 0.2], [0.5, 0.5]),   // inside the tank: none
+            ([5.0, 5.0], [1.0, 1.0]),   // far away: none
+            ([-1.0, 1.2], [3.0, 1.0]),  // above the side walls' top: none
+        ] {
+            let zone = Zone {
+                origin,
+                size,
+                spacing: 0.02,
+            };
+            let stretches = wall_stretches(&tank, 0.01, &[zone]);
+            for line in WallLine::ALL {
+                let graded = stretches
+                    .iter()
+                    .any(|s| s.line == line && s.spacing == 0.02);
+                assert_eq!(
+                    line.crossed_by(&tank, &zone),
+                    graded,
+                    "{line:?}, zone at {origin:?} size {size:?}"
+                );
+            }
+        }
     }
 
     #[test]

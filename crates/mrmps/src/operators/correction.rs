@@ -54,18 +54,27 @@ pub fn inverse_moment_matrices(
                 m[1][1] += w * d[1] * d[1];
             }
             m[1][0] = m[0][1];
-            let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
             let half_trace = 0.5 * (m[0][0] + m[1][1]);
-            let smallest = half_trace - (half_trace * half_trace - det).max(0.0).sqrt();
+            let smallest = half_trace - (half_trace * half_trace - det(&m)).max(0.0).sqrt();
             if smallest < min_eigenvalue {
                 return IDENTITY;
             }
-            [
-                [m[1][1] / det, -m[0][1] / det],
-                [-m[1][0] / det, m[0][0] / det],
-            ]
+            inverse(&m)
         })
         .collect()
+}
+
+/// The determinant of `m`.
+#[inline]
+pub fn det(m: &Mat2) -> f64 {
+    m[0][0] * m[1][1] - m[0][1] * m[1][0]
+}
+
+/// M⁻¹, for a matrix the caller has checked is far enough from singular.
+#[inline]
+pub fn inverse(m: &Mat2) -> Mat2 {
+    let d = det(m);
+    [[m[1][1] / d, -m[0][1] / d], [-m[1][0] / d, m[0][0] / d]]
 }
 
 /// y = M x.

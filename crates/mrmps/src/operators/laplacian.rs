@@ -4,6 +4,7 @@
 //! first-moment leak, for the optional PPE correction between sizes
 //! (`solver.laplacian_correction`).
 
+use super::correction::{apply, det, inverse};
 use super::offset;
 use crate::neighbors::NeighborList;
 use crate::resolution::Pairs;
@@ -89,7 +90,7 @@ pub fn laplacian_first_moment_leak(
             if !want(i) {
                 return 0.0;
             }
-            let (mut b, mut m, mut g) = ([0.0; 2], [0.0; 3], [0.0; 2]);
+            let (mut b, mut m, mut g) = ([0.0; 2], [[0.0; 2]; 2], [0.0; 2]);
             for &j in list.of(i) {
                 let j = j as usize;
                 let (d, r) = offset(pos, i, j);
@@ -102,18 +103,15 @@ pub fn laplacian_first_moment_leak(
                     b[k] += c * d[k];
                     g[k] += c * d[k] * dphi;
                 }
-                m[0] += c * d[0] * d[0];
-                m[1] += c * d[0] * d[1];
-                m[2] += c * d[1] * d[1];
+                m[0][0] += c * d[0] * d[0];
+                m[0][1] += c * d[0] * d[1];
+                m[1][1] += c * d[1] * d[1];
             }
-            let det = m[0] * m[2] - m[1] * m[1];
-            if det <= 1e-12 * (m[0] * m[2]).max(f64::MIN_POSITIVE) {
+            m[1][0] = m[0][1];
+            if det(&m) <= 1e-12 * (m[0][0] * m[1][1]).max(f64::MIN_POSITIVE) {
                 return 0.0;
             }
-            let grad = [
-                (m[2] * g[0] - m[1] * g[1]) / det,
-                (m[0] * g[1] - m[1] * g[0]) / det,
-            ];
+            let grad = apply(&inverse(&m), g);
             b[0] * grad[0] + b[1] * grad[1]
         })
         .collect()
