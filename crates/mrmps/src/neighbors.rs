@@ -71,74 +71,12 @@ impl NeighborList {
 
 /// Builds the neighbour list of `pos` for `radius` with a cell list.
 pub fn build(pos: &[[f64; 2]], radius: f64) -> NeighborList {
-    let n = pos.len();
-    if n == 0 {
-        return NeighborList {
-            start: vec![0],
-            index: Vec::new(),
-            radius,
-        };
-    }
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for p in pos {
-        for d in 0..2 {
-            lo[d] = lo[d].min(p[d]);
-            hi[d] = hi[d].max(p[d]);
-        }
-    }
-    let cell = radius.max(1e-12);
-    let dims = [
-        ((hi[0] - lo[0]) / cell).floor() as usize + 1,
-        ((hi[1] - lo[1]) / cell).floor() as usize + 1,
-    ];
-    let cell_of = |p: &[f64; 2]| -> (usize, usize) {
-        let cx = (((p[0] - lo[0]) / cell) as usize).min(dims[0] - 1);
-        let cy = (((p[1] - lo[1]) / cell) as usize).min(dims[1] - 1);
-        (cx, cy)
-    };
-    // Counting sort of particles by cell (ascending index inside each cell).
-    let mut cell_start = vec![0usize; dims[0] * dims[1] + 1];
-    let cells: Vec<usize> = pos
-        .iter()
-        .map(|p| {
-            let (cx, cy) = cell_of(p);
-            cy * dims[0] + cx
-        })
-        .collect();
-    for &c in &cells {
-        cell_start[c + 1] += 1;
-    }
-    for c in 0..dims[0] * dims[1] {
-        cell_start[c + 1] += cell_start[c];
-    }
-    let mut fill = cell_start.clone();
-    let mut sorted = vec![0u32; n];
-    for (i, &c) in cells.iter().enumerate() {
-        sorted[fill[c]] = i as u32;
-        fill[c] += 1;
-    }
-    let r2 = radius * radius;
-    collect_lists(n, radius, |i, out| {
-        let p = pos[i];
-        let (cx, cy) = cell_of(&p);
-        for y in cy.saturating_sub(1)..=(cy + 1).min(dims[1] - 1) {
-            let row = y * dims[0];
-            let (c0, c1) = (row + cx.saturating_sub(1), row + (cx + 1).min(dims[0] - 1));
-            // The cells of one row are contiguous in `sorted`.
-            for &j in &sorted[cell_start[c0]..cell_start[c1 + 1]] {
-                let q = pos[j as usize];
-                let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
-                if dx * dx + dy * dy < r2 && j as usize != i {
-                    out.push(j);
-                }
-            }
-        }
-    })
+    build_by_size(pos, &[], &[radius])
 }
 
 /// The neighbour list of particles of several sizes: the pairs (i, j) closer
 /// than (radius[c_i] + radius[c_j])/2, the mean of eq. 14-15, with c the size
-/// class of `class` (empty: one class, then this is `build`).
+/// class of `class` (empty: one class, `radius[0]`).
 ///
 /// One cell grid per size class, its cells as large as that class's own radius
 /// (docs/METHOD.md §4: "one grid per size"): a fine particle then scans the few coarse
@@ -147,88 +85,214 @@ pub fn build(pos: &[[f64; 2]], radius: f64) -> NeighborList {
 /// times as many candidates as it has neighbours. The order of each list is
 /// fixed (class by class, then cell order), so it does not depend on threads.
 pub fn build_by_size(pos: &[[f64; 2]], class: &[u8], radius: &[f64]) -> NeighborList {
-    if class.is_empty() {
-        return build(pos, radius[0]);
-    }
-    let n = pos.len();
-    let max = radius.iter().copied().fold(0.0, f64::max);
-    let grids: Vec<Grid> = (0..radius.len())
-        .map(|c| {
-            let members: Vec<u32> = (0..n as u32)
-                .filter(|&i| class[i as usize] as usize == c)
-                .collect();
-            Grid::new(pos, members, radius[c])
-        })
-        .collect();
-    collect_lists(n, max, |i, out| {
-        let p = pos[i];
-        let ri = radius[class[i] as usize];
-        for (c, grid) in grids.iter().enumerate() {
-            let r = 0.5 * (ri + radius[c]);
-            grid.scan(pos, p, r, |j| {
-                if j as usize != i {
-                    out.push(j);
-                }
-            });
-        }
-    })
+    let mut lists = PairLists::default();
+    lists.rebuild(pos, class, radius, None);
+    lists.long
 }
 
-/// A cell grid over a subset of the particles, cells of side `cell`.
+/// A long and a short neighbour list found in one search, with the buffers that
+/// the next search reuses (a step that allocated its lists afresh spent 5 % of
+/// its time in page faults).
+#[derive(Debug, Clone, Default)]
+pub struct PairLists {
+    /// Pairs within the long radii.
+    pub long: NeighborList,
+    /// Pairs within the short radii, in the long list's order; empty when no
+    /// short radii were asked for.
+    pub short: NeighborList,
+    /// One buffer per block of particles, filled in parallel.
+    blocks: Vec<Block>,
+    grids: Vec<Grid>,
+}
+
+/// The lists of one block of particles before they are joined.
+#[derive(Debug, Clone, Default)]
+struct Block {
+    long_ends: Vec<usize>,
+    long: Vec<u32>,
+    short_ends: Vec<usize>,
+    short: Vec<u32>,
+}
+
+impl PairLists {
+    /// Rebuilds the lists at `pos`: `long` holds the pairs closer than
+    /// (long[c_i] + long[c_j])/2 and, when `short` is given, `short` those closer
+    /// than (short[c_i] + short[c_j])/2, each radius at most its long one. One
+    /// scan of the cells finds both: the short list is the long one filtered,
+    /// in the same order, as [`NeighborList::within_by_size`] would give it.
+    pub fn rebuild(&mut self, pos: &[[f64; 2]], class: &[u8], long: &[f64], short: Option<&[f64]>) {
+        let n = pos.len();
+        let classes = if class.is_empty() { 1 } else { long.len() };
+        self.grids.resize_with(classes, Grid::default);
+        for (c, grid) in self.grids.iter_mut().enumerate() {
+            let member = |i: usize| class.is_empty() || class[i] as usize == c;
+            grid.rebuild(pos, member, long[c]);
+        }
+        let class_of = |i: usize| {
+            if class.is_empty() {
+                0
+            } else {
+                class[i] as usize
+            }
+        };
+        let grids = &self.grids;
+        self.blocks
+            .resize_with(n.div_ceil(PARTICLES_PER_CHUNK), Block::default);
+        self.blocks
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(b, block)| {
+                block.clear();
+                let range = b * PARTICLES_PER_CHUNK..((b + 1) * PARTICLES_PER_CHUNK).min(n);
+                for i in range {
+                    let p = pos[i];
+                    let ci = class_of(i);
+                    for (c, grid) in grids.iter().enumerate() {
+                        let r = 0.5 * (long[ci] + long[c]);
+                        match short {
+                            None => grid.scan(p, r, |j, _| {
+                                if j as usize != i {
+                                    block.long.push(j);
+                                }
+                            }),
+                            Some(short) => {
+                                let rs = 0.5 * (short[ci] + short[c]);
+                                let rs2 = rs * rs;
+                                grid.scan(p, r, |j, d2| {
+                                    if j as usize != i {
+                                        block.long.push(j);
+                                        if d2 < rs2 {
+                                            block.short.push(j);
+                                        }
+                                    }
+                                });
+                            }
+                        }
+                    }
+                    block.long_ends.push(block.long.len());
+                    block.short_ends.push(block.short.len());
+                }
+            });
+        let max = |r: &[f64]| r.iter().copied().fold(0.0, f64::max);
+        join_blocks(&mut self.long, &self.blocks, max(long), |b| {
+            (&b.long_ends, &b.long)
+        });
+        let short_radius = short.map_or(0.0, max);
+        join_blocks(&mut self.short, &self.blocks, short_radius, |b| {
+            (&b.short_ends, &b.short)
+        });
+    }
+}
+
+impl Block {
+    fn clear(&mut self) {
+        self.long_ends.clear();
+        self.long.clear();
+        self.short_ends.clear();
+        self.short.clear();
+    }
+}
+
+/// Joins the blocks' lists, in block order, into `list`, reusing its buffers.
+fn join_blocks(
+    list: &mut NeighborList,
+    blocks: &[Block],
+    radius: f64,
+    part: impl Fn(&Block) -> (&Vec<usize>, &Vec<u32>),
+) {
+    list.radius = radius;
+    list.start.clear();
+    list.start.push(0);
+    list.index.clear();
+    for block in blocks {
+        let (ends, out) = part(block);
+        let base = list.index.len();
+        list.start.extend(ends.iter().map(|e| base + e));
+        list.index.extend_from_slice(out);
+    }
+}
+
+/// A cell grid over a subset of the particles, cells of side `cell`, with the
+/// members' positions copied in cell order so that a scan reads them
+/// contiguously.
+#[derive(Debug, Clone, Default)]
 struct Grid {
     lo: [f64; 2],
     cell: f64,
     dims: [usize; 2],
     cell_start: Vec<usize>,
+    /// Members in cell order (ascending index inside a cell).
     sorted: Vec<u32>,
+    /// Position of each entry of `sorted`.
+    sorted_pos: Vec<[f64; 2]>,
+    /// Cell of each particle (scratch).
+    cells: Vec<usize>,
 }
 
 impl Grid {
-    fn new(pos: &[[f64; 2]], members: Vec<u32>, cell: f64) -> Self {
+    /// Sorts the particles with `member(i)` into cells of side `cell`.
+    fn rebuild(&mut self, pos: &[[f64; 2]], member: impl Fn(usize) -> bool, cell: f64) {
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-        for &i in &members {
-            for d in 0..2 {
-                lo[d] = lo[d].min(pos[i as usize][d]);
-                hi[d] = hi[d].max(pos[i as usize][d]);
+        let mut count = 0;
+        for (i, p) in pos.iter().enumerate() {
+            if member(i) {
+                count += 1;
+                for d in 0..2 {
+                    lo[d] = lo[d].min(p[d]);
+                    hi[d] = hi[d].max(p[d]);
+                }
             }
         }
-        let cell = cell.max(1e-12);
-        if members.is_empty() {
-            return Self {
-                lo: [0.0; 2],
-                cell,
-                dims: [1, 1],
-                cell_start: vec![0, 0],
-                sorted: Vec::new(),
-            };
+        self.cell = cell.max(1e-12);
+        self.sorted.clear();
+        self.sorted_pos.clear();
+        self.cells.clear();
+        if count == 0 {
+            self.lo = [0.0; 2];
+            self.dims = [1, 1];
+            self.cell_start.clear();
+            self.cell_start.extend([0, 0]);
+            return;
         }
-        let dims = [
-            ((hi[0] - lo[0]) / cell).floor() as usize + 1,
-            ((hi[1] - lo[1]) / cell).floor() as usize + 1,
+        self.lo = lo;
+        self.dims = [
+            ((hi[0] - lo[0]) / self.cell).floor() as usize + 1,
+            ((hi[1] - lo[1]) / self.cell).floor() as usize + 1,
         ];
-        let mut g = Self {
-            lo,
-            cell,
-            dims,
-            cell_start: vec![0; dims[0] * dims[1] + 1],
-            sorted: vec![0; members.len()],
-        };
-        let cells: Vec<usize> = members
-            .iter()
-            .map(|&i| g.cell_index(pos[i as usize]))
-            .collect();
-        for &c in &cells {
-            g.cell_start[c + 1] += 1;
+        let cell_count = self.dims[0] * self.dims[1];
+        self.cell_start.clear();
+        self.cell_start.resize(cell_count + 1, 0);
+        // Counting sort by cell; `cells` holds usize::MAX for non-members.
+        for (i, p) in pos.iter().enumerate() {
+            let c = if member(i) {
+                self.cell_index(*p)
+            } else {
+                usize::MAX
+            };
+            self.cells.push(c);
+            if c != usize::MAX {
+                self.cell_start[c + 1] += 1;
+            }
         }
-        for c in 0..dims[0] * dims[1] {
-            g.cell_start[c + 1] += g.cell_start[c];
+        for c in 0..cell_count {
+            self.cell_start[c + 1] += self.cell_start[c];
         }
-        let mut fill = g.cell_start.clone();
-        for (&i, &c) in members.iter().zip(&cells) {
-            g.sorted[fill[c]] = i;
-            fill[c] += 1;
+        self.sorted.resize(count, 0);
+        self.sorted_pos.resize(count, [0.0; 2]);
+        // `cell_start[c]` serves as the fill pointer of cell c, then is shifted
+        // back by one cell.
+        for (i, &c) in self.cells.iter().enumerate() {
+            if c != usize::MAX {
+                let k = self.cell_start[c];
+                self.sorted[k] = i as u32;
+                self.sorted_pos[k] = pos[i];
+                self.cell_start[c] += 1;
+            }
         }
-        g
+        for c in (0..cell_count).rev() {
+            self.cell_start[c + 1] = self.cell_start[c];
+        }
+        self.cell_start[0] = 0;
     }
 
     fn cell_coords(&self, p: [f64; 2]) -> [i64; 2] {
@@ -245,8 +309,10 @@ impl Grid {
         cy * self.dims[0] + cx
     }
 
-    /// Calls `found(j)` for every member closer than `radius` to `p`.
-    fn scan(&self, pos: &[[f64; 2]], p: [f64; 2], radius: f64, mut found: impl FnMut(u32)) {
+    /// Calls `found(j, d²)` for every member j closer than `radius` to `p`, in
+    /// cell order.
+    #[inline]
+    fn scan(&self, p: [f64; 2], radius: f64, mut found: impl FnMut(u32, f64)) {
         let r2 = radius * radius;
         let lo = self.cell_coords([p[0] - radius, p[1] - radius]);
         let hi = self.cell_coords([p[0] + radius, p[1] + radius]);
@@ -257,11 +323,16 @@ impl Grid {
         let (x0, x1) = (lo[0].max(0) as usize, hi[0].min(nx - 1) as usize);
         for y in lo[1].max(0) as usize..=hi[1].min(ny - 1) as usize {
             let row = y * self.dims[0];
-            for &j in &self.sorted[self.cell_start[row + x0]..self.cell_start[row + x1 + 1]] {
-                let q = pos[j as usize];
+            // The cells of one row are contiguous in `sorted`.
+            let range = self.cell_start[row + x0]..self.cell_start[row + x1 + 1];
+            for (&j, q) in self.sorted[range.clone()]
+                .iter()
+                .zip(&self.sorted_pos[range])
+            {
                 let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
-                if dx * dx + dy * dy < r2 {
-                    found(j);
+                let d2 = dx * dx + dy * dy;
+                if d2 < r2 {
+                    found(j, d2);
                 }
             }
         }
@@ -279,33 +350,25 @@ fn collect_lists(
     radius: f64,
     fill: impl Fn(usize, &mut Vec<u32>) + Sync,
 ) -> NeighborList {
-    let blocks: Vec<(Vec<usize>, Vec<u32>)> = (0..n.div_ceil(PARTICLES_PER_CHUNK))
+    let blocks: Vec<Block> = (0..n.div_ceil(PARTICLES_PER_CHUNK))
         .into_par_iter()
         .map(|b| {
             let range = b * PARTICLES_PER_CHUNK..((b + 1) * PARTICLES_PER_CHUNK).min(n);
-            let mut ends = Vec::with_capacity(range.len());
-            let mut out = Vec::with_capacity(range.len() * 64);
+            let mut block = Block {
+                long_ends: Vec::with_capacity(range.len()),
+                long: Vec::with_capacity(range.len() * 64),
+                ..Block::default()
+            };
             for i in range {
-                fill(i, &mut out);
-                ends.push(out.len());
+                fill(i, &mut block.long);
+                block.long_ends.push(block.long.len());
             }
-            (ends, out)
+            block
         })
         .collect();
-    let total = blocks.iter().map(|b| b.1.len()).sum();
-    let mut start = Vec::with_capacity(n + 1);
-    start.push(0);
-    let mut index = Vec::with_capacity(total);
-    for (ends, out) in blocks {
-        let base = index.len();
-        start.extend(ends.iter().map(|e| base + e));
-        index.extend_from_slice(&out);
-    }
-    NeighborList {
-        start,
-        index,
-        radius,
-    }
+    let mut list = NeighborList::default();
+    join_blocks(&mut list, &blocks, radius, |b| (&b.long_ends, &b.long));
+    list
 }
 
 #[cfg(test)]

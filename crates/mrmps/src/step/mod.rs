@@ -107,6 +107,8 @@ pub struct Simulation {
     /// The step's working buffers: no state (each step overwrites what it reads),
     /// so checkpoints leave them out and a clone starts with empty ones.
     scratch: StepScratch,
+    /// The neighbour lists, rebuilt every step into the same buffers.
+    lists: NeighbourLists,
 }
 
 /// What the stages of one step read: the state at r^k, the parameters, the pair
@@ -211,6 +213,7 @@ impl Simulation {
             timers: PhaseTimes::default(),
             removed: 0,
             scratch: StepScratch::default(),
+            lists: NeighbourLists::default(),
         };
         let class = sim.resolution.classify(&sim.particles.spacing);
         let radii: Vec<f64> = sim.resolution.sizes.iter().map(|s| s.re_lap).collect();
@@ -234,9 +237,11 @@ impl Simulation {
             // The buffers and timers leave `self` for the step, so that the stages
             // can read the state while they write them.
             let mut scratch = std::mem::take(&mut self.scratch);
+            let mut lists = std::mem::take(&mut self.lists);
             let mut timers = self.timers;
-            let report = self.run_stages(&mut scratch, &mut timers);
+            let report = self.run_stages(&mut scratch, &mut lists, &mut timers);
             self.scratch = scratch;
+            self.lists = lists;
             self.timers = timers;
             report
         })
@@ -246,21 +251,28 @@ impl Simulation {
     fn run_stages(
         &mut self,
         s: &mut StepScratch,
+        lists: &mut NeighbourLists,
         t: &mut PhaseTimes,
     ) -> Result<StepReport, SimError> {
         let dt = self.dt;
-        let (class, lists) = time_phase(&mut t.neighbor_search, || {
+        let class = time_phase(&mut t.neighbor_search, || {
             let class = self.resolution.classify(&self.particles.spacing);
-            let lists =
-                find_neighbours(&self.particles.pos, &class, &self.resolution, &self.solver);
-            (class, lists)
+            find_neighbours(
+                lists,
+                &self.particles.pos,
+                &class,
+                &self.resolution,
+                &self.solver,
+            );
+            class
         });
+        let lists: &NeighbourLists = lists;
         let step = StepInputs {
             particles: &self.particles,
             physics: &self.physics,
             solver: &self.solver,
             pairs: self.resolution.bind(&class),
-            lists: &lists,
+            lists,
             dt,
         };
         time_phase(&mut t.other, || {
