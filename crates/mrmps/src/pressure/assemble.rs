@@ -31,6 +31,17 @@ pub struct PpeSystem {
     pub unknown_of: Vec<u32>,
     /// For each unknown, its particle.
     pub particle_of: Vec<u32>,
+    /// The rows of each parallel task before they are joined, kept so that the
+    /// next assembly reuses their buffers.
+    blocks: Vec<RowBlock>,
+}
+
+/// The rows of one block of unknowns: the end of each row in `col` and `val`.
+#[derive(Debug, Clone, Default)]
+struct RowBlock {
+    ends: Vec<usize>,
+    col: Vec<u32>,
+    val: Vec<f64>,
 }
 
 /// Inputs of the assembly that describe the discretisation.
@@ -54,61 +65,62 @@ pub fn assemble_ppe(
     source: &[f64],
     c: &PpeCoefficients,
 ) -> PpeSystem {
+    let mut system = PpeSystem::default();
+    assemble_ppe_into(&mut system, pos, kind, free_surface, list, source, c);
+    system
+}
+
+/// [`assemble_ppe`] into `system`, reusing its buffers.
+pub fn assemble_ppe_into(
+    system: &mut PpeSystem,
+    pos: &[[f64; 2]],
+    kind: &[Kind],
+    free_surface: &[bool],
+    list: &NeighborList,
+    source: &[f64],
+    c: &PpeCoefficients,
+) {
     let n = pos.len();
-    let mut unknown_of = vec![u32::MAX; n];
-    let mut particle_of = Vec::new();
+    let PpeSystem {
+        matrix,
+        rhs,
+        unknown_of,
+        particle_of,
+        blocks,
+    } = system;
+    unknown_of.clear();
+    unknown_of.resize(n, u32::MAX);
+    particle_of.clear();
     for i in 0..n {
         if kind[i] != Kind::Dummy && !free_surface[i] {
             unknown_of[i] = particle_of.len() as u32;
             particle_of.push(i as u32);
         }
     }
-    // Rows straight into CSR in two passes (count, then fill each block of rows
-    // in parallel into its own part of the arrays), so the matrix is never held
-    // twice. Each row holds its diagonal first, then its neighbours in list order.
+    let (unknown_of, particle_of): (&[u32], &[u32]) = (unknown_of, particle_of);
+    // Each block of rows is filled in parallel into its own buffers in one pass
+    // over the neighbour list, then the blocks are joined in order. Each row
+    // holds its diagonal first, then its neighbours in list order.
     let pairs = &c.pairs;
     let couples = |i: usize, j: usize| {
         let d = [pos[j][0] - pos[i][0], pos[j][1] - pos[i][1]];
         let re = pairs.pair(i, j).re_lap;
         kind[j] != Kind::Dummy && d[0] * d[0] + d[1] * d[1] < re * re
     };
-    let lengths: Vec<usize> = particle_of
-        .par_iter()
-        .map(|&pi| {
+    blocks.resize_with(
+        particle_of.len().div_ceil(ROWS_PER_CHUNK),
+        RowBlock::default,
+    );
+    blocks.par_iter_mut().enumerate().for_each(|(b, block)| {
+        block.ends.clear();
+        block.col.clear();
+        block.val.clear();
+        let rows = b * ROWS_PER_CHUNK..((b + 1) * ROWS_PER_CHUNK).min(particle_of.len());
+        for &pi in &particle_of[rows] {
             let i = pi as usize;
-            1 + list
-                .of(i)
-                .iter()
-                .filter(|&&j| unknown_of[j as usize] != u32::MAX && couples(i, j as usize))
-                .count()
-        })
-        .collect();
-    let mut row_start = Vec::with_capacity(lengths.len() + 1);
-    row_start.push(0);
-    for l in &lengths {
-        row_start.push(row_start.last().copied().unwrap_or(0) + l);
-    }
-    let nnz = row_start.last().copied().unwrap_or(0);
-    let (mut col, mut val) = (vec![0u32; nnz], vec![0.0; nnz]);
-    let mut blocks = Vec::new();
-    let (mut col_rest, mut val_rest) = (col.as_mut_slice(), val.as_mut_slice());
-    for (b, rows) in particle_of.chunks(ROWS_PER_CHUNK).enumerate() {
-        let first = b * ROWS_PER_CHUNK;
-        let len = row_start[first + rows.len()] - row_start[first];
-        let (c_head, c_tail) = col_rest.split_at_mut(len);
-        let (v_head, v_tail) = val_rest.split_at_mut(len);
-        blocks.push((rows, c_head, v_head));
-        col_rest = c_tail;
-        val_rest = v_tail;
-    }
-    blocks.into_par_iter().for_each(|(rows, col, val)| {
-        let mut k = 0;
-        for &pi in rows {
-            let i = pi as usize;
-            // The diagonal first, then the neighbours in list order.
-            let diag_at = k;
-            col[k] = unknown_of[i];
-            k += 1;
+            let diag_at = block.val.len();
+            block.col.push(unknown_of[i]);
+            block.val.push(0.0);
             let mut diag = pairs.row_scale(i) * c.compressibility_diagonal;
             for &j in list.of(i) {
                 let j = j as usize;
@@ -119,30 +131,30 @@ pub fn assemble_ppe(
                 diag += a;
                 let u = unknown_of[j];
                 if u != u32::MAX {
-                    col[k] = u;
-                    val[k] = -a;
-                    k += 1;
+                    block.col.push(u);
+                    block.val.push(-a);
                 }
             }
-            val[diag_at] = diag;
+            block.val[diag_at] = diag;
+            block.ends.push(block.val.len());
         }
-        debug_assert_eq!(k, col.len());
     });
-    let matrix = CsrMatrix {
-        row_start,
-        col,
-        val,
-    };
-    let rhs = particle_of
-        .iter()
-        .map(|&i| -pairs.row_scale(i as usize) * source[i as usize])
-        .collect();
-    PpeSystem {
-        matrix,
-        rhs,
-        unknown_of,
-        particle_of,
+    matrix.row_start.clear();
+    matrix.row_start.push(0);
+    matrix.col.clear();
+    matrix.val.clear();
+    for block in blocks.iter() {
+        let base = matrix.col.len();
+        matrix.row_start.extend(block.ends.iter().map(|e| base + e));
+        matrix.col.extend_from_slice(&block.col);
+        matrix.val.extend_from_slice(&block.val);
     }
+    rhs.clear();
+    rhs.extend(
+        particle_of
+            .iter()
+            .map(|&i| -pairs.row_scale(i as usize) * source[i as usize]),
+    );
 }
 
 #[cfg(test)]

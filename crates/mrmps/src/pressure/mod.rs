@@ -17,7 +17,7 @@ pub mod ic0;
 pub mod preconditioner;
 pub mod vector;
 
-pub use assemble::{assemble_ppe, PpeSystem};
+pub use assemble::{assemble_ppe, assemble_ppe_into, PpeSystem};
 pub use cg::{solve_pcg, solve_pcg_with, SolveStats};
 pub use choice::Preconditioning;
 pub use csr::CsrMatrix;

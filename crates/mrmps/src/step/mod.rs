@@ -44,7 +44,7 @@ use crate::neighbors::{self, NeighborList};
 use crate::operators::number_density;
 use crate::params::{Physics, SolverParams, TimeParams};
 use crate::particles::{Kind, Particles};
-use crate::pressure::SolveStats;
+use crate::pressure::{PpeSystem, SolveStats};
 use crate::resolution::{Pairs, Resolution, MAX_SIZES};
 use correct::{correct, keep_step_fields, shift};
 use neighbours::{find_neighbours, NeighbourLists};
@@ -109,6 +109,8 @@ pub struct Simulation {
     scratch: StepScratch,
     /// The neighbour lists, rebuilt every step into the same buffers.
     lists: NeighbourLists,
+    /// The PPE system, assembled every step into the same buffers.
+    system: PpeSystem,
 }
 
 /// What the stages of one step read: the state at r^k, the parameters, the pair
@@ -214,6 +216,7 @@ impl Simulation {
             removed: 0,
             scratch: StepScratch::default(),
             lists: NeighbourLists::default(),
+            system: PpeSystem::default(),
         };
         let class = sim.resolution.classify(&sim.particles.spacing);
         let radii: Vec<f64> = sim.resolution.sizes.iter().map(|s| s.re_lap).collect();
@@ -238,10 +241,12 @@ impl Simulation {
             // can read the state while they write them.
             let mut scratch = std::mem::take(&mut self.scratch);
             let mut lists = std::mem::take(&mut self.lists);
+            let mut system = std::mem::take(&mut self.system);
             let mut timers = self.timers;
-            let report = self.run_stages(&mut scratch, &mut lists, &mut timers);
+            let report = self.run_stages(&mut scratch, &mut lists, &mut system, &mut timers);
             self.scratch = scratch;
             self.lists = lists;
+            self.system = system;
             self.timers = timers;
             report
         })
@@ -252,6 +257,7 @@ impl Simulation {
         &mut self,
         s: &mut StepScratch,
         lists: &mut NeighbourLists,
+        system: &mut PpeSystem,
         t: &mut PhaseTimes,
     ) -> Result<StepReport, SimError> {
         let dt = self.dt;
@@ -279,12 +285,13 @@ impl Simulation {
             step.predict(s);
             step.collide(s);
         });
-        let system = time_phase(&mut t.ppe_assembly, || {
+        time_phase(&mut t.ppe_assembly, || {
             step.free_surface(s);
             step.ppe_source(s);
-            step.assemble(s)
+            step.assemble(s, system);
         });
-        let ppe = time_phase(&mut t.ppe_solve, || step.solve_ppe(&system, s));
+        let system: &PpeSystem = system;
+        let ppe = time_phase(&mut t.ppe_solve, || step.solve_ppe(system, s));
         if !ppe.converged {
             return Err(SimError::PpeNotConverged {
                 step: self.step_count,
@@ -295,7 +302,7 @@ impl Simulation {
             });
         }
         time_phase(&mut t.other, || {
-            step.boundary_pressure(&system, s);
+            step.boundary_pressure(system, s);
             step.pressure_gradient(s);
             step.pair_force(s);
         });

@@ -10,7 +10,7 @@ use crate::operators::{collect_into, divergence_into, number_density_into};
 use crate::params::{SourceDivergence, WallSlip};
 use crate::particles::Kind;
 use crate::pressure::assemble::PpeCoefficients;
-use crate::pressure::{assemble_ppe, solve_pcg_with, PpeSystem, Preconditioning, SolveStats};
+use crate::pressure::{assemble_ppe_into, solve_pcg_with, PpeSystem, Preconditioning, SolveStats};
 use crate::resolution::Pairs;
 use crate::surface::{asymmetry_into, near_surface_into, SurfaceTest};
 use crate::walls::{free_slip_velocity_into, wall_normals_into};
@@ -187,22 +187,23 @@ impl StepInputs<'_> {
 
     /// The PPE matrix at r*: eq. 8 (eq. 17 between sizes) applied to P, with the
     /// free-surface particles as P = 0 and `solver.compressibility` on the
-    /// diagonal (pressure/assemble.rs).
-    pub(super) fn assemble(&self, s: &StepScratch) -> PpeSystem {
+    /// diagonal (pressure/assemble.rs), into `system`.
+    pub(super) fn assemble(&self, s: &StepScratch, system: &mut PpeSystem) {
         let p = self.particles;
         let coefficients = PpeCoefficients {
             pairs: self.pairs,
             compressibility_diagonal: self.physics.density * self.solver.compressibility
                 / (self.dt * self.dt),
         };
-        assemble_ppe(
+        assemble_ppe_into(
+            system,
             &s.pos_star,
             &p.kind,
             &s.free_surface,
             self.long(),
             &s.source,
             &coefficients,
-        )
+        );
     }
 
     /// The PPE solve: preconditioned CG (`solver.ppe_preconditioner`), warm
