@@ -275,6 +275,11 @@ pub struct SolverParams {
     pub ppe_max_iterations: usize,
     /// Preconditioner of the PPE solve.
     pub ppe_preconditioner: Preconditioner,
+    /// Steps one AMG hierarchy serves (1: built afresh every step). A kept
+    /// hierarchy is carried over to the next step's matrix (pressure/amg.rs,
+    /// `carry_over`) and rebuilt early when its solve takes more than 1.5 times
+    /// the iterations of its first one, plus one.
+    pub ppe_amg_reuse: usize,
     /// Collision model.
     pub collision: Collision,
     /// Lattice-restoring pair force.
@@ -309,6 +314,7 @@ impl Default for SolverParams {
             ppe_tolerance: 1e-8,
             ppe_max_iterations: 20_000,
             ppe_preconditioner: Preconditioner::Amg,
+            ppe_amg_reuse: 6,
             collision: Collision::default(),
             pair_stabilizer: PairStabilizer::default(),
             shifting: Shifting::default(),
@@ -489,6 +495,9 @@ impl SolverParams {
         }
         is.non_negative("solver.compressibility", self.compressibility);
         is.positive("solver.ppe_tolerance", self.ppe_tolerance, "");
+        if self.ppe_amg_reuse == 0 {
+            is.push("solver.ppe_amg_reuse", "0: must be at least 1".into());
+        }
         if self.ppe_max_iterations == 0 {
             is.push("solver.ppe_max_iterations", "0: must be at least 1".into());
         }

@@ -12,14 +12,14 @@
 //! (step/scratch.rs) are not such state: each step overwrites them before it
 //! reads them, so they are not stored and a restored run starts with empty ones.
 //!
-//! # Format (version 1)
+//! # Format (version 3)
 //!
 //! Little-endian throughout:
 //!
 //! | offset | size | content |
 //! | --- | --- | --- |
 //! | 0 | 8 | magic `MRMPSCKP` |
-//! | 8 | 4 | format version, u32 (2; version 1 files are still read) |
+//! | 8 | 4 | format version, u32 (3; versions 1 and 2 are still read) |
 //! | 12 | 8 | payload length in bytes, u64 |
 //! | 20 | 4 | CRC-32 (IEEE) of the payload, u32 |
 //! | 24 | … | payload |
@@ -32,8 +32,12 @@
 //! (n u32), `number_density` (n f64), `free_surface` (n u8, 0/1), the case TOML
 //! (string), and the loop state (`next_row`, `next_frame`, `next_checkpoint`,
 //! `checkpoint_every` f64, `frames_written`, `ppe_iterations_sum`,
-//! `ppe_iterations_max` u64, `wall_seconds` f64). A string is a u64 byte length
-//! and UTF-8 bytes.
+//! `ppe_iterations_max` u64, `wall_seconds` f64), then (version 3 on) the
+//! kept AMG hierarchy (`solver.ppe_amg_reuse` > 1, step/kept_preconditioner.rs):
+//! a u8 flag, 0 for none, else `age`, `first_iterations`, `last_iterations`
+//! u64, `unknown_of` and `aggregate` (each a u64 count and u32 values), and the
+//! matrix it was built for: rows u64, entries u64, `row_start` (rows + 1 u64),
+//! `col` (u32), `val` (f64). A string is a u64 byte length and UTF-8 bytes.
 //!
 //! A file shorter or longer than its header says is reported as truncated (or
 //! trailing data), a payload whose CRC differs as corrupt.
@@ -48,7 +52,8 @@ use super::{invalid_data, write_atomic};
 use crate::error::SimError;
 use crate::params::{Physics, SolverParams, TimeParams};
 use crate::particles::{Kind, Particles};
-use crate::step::{PhaseTimes, Simulation};
+use crate::pressure::CsrMatrix;
+use crate::step::{KeptHierarchy, PhaseTimes, Simulation};
 use std::fs;
 use std::io::{self, Write};
 use std::path::Path;
@@ -56,7 +61,7 @@ use std::path::Path;
 /// The first eight bytes of every checkpoint file.
 pub const MAGIC: &[u8; 8] = b"MRMPSCKP";
 /// The format version this build writes and reads.
-pub const VERSION: u32 = 2;
+pub const VERSION: u32 = 3;
 const HEADER_LEN: usize = 24;
 
 /// The front end's time-loop state, stored so that a resumed run writes its
@@ -98,6 +103,8 @@ pub struct SimState {
     pub timers: PhaseTimes,
     /// Fluid particles removed so far (`Simulation::removed`).
     pub removed: usize,
+    /// The AMG hierarchy kept for the next step, if any.
+    pub kept_hierarchy: Option<KeptHierarchy>,
 }
 
 impl SimState {
@@ -119,6 +126,7 @@ impl SimState {
             dt_max,
             timers,
             removed,
+            kept_hierarchy,
         } = self;
         let number_density = std::mem::take(&mut particles.number_density);
         let mut sim = Simulation::new(particles, physics, solver, time_params, domain)?;
@@ -129,6 +137,9 @@ impl SimState {
         sim.dt_max = dt_max;
         sim.timers = timers;
         sim.removed = removed;
+        if let Some(kept) = kept_hierarchy {
+            sim.restore_kept_hierarchy(kept);
+        }
         Ok(sim)
     }
 }
@@ -186,6 +197,26 @@ pub fn encode(sim: &Simulation, case_toml: &str, run_loop: &RunLoopState) -> Vec
         put_u64(&mut w, v);
     }
     put_f64(&mut w, r.wall_seconds);
+    match sim.kept_hierarchy() {
+        None => w.push(0),
+        Some(k) => {
+            w.push(1);
+            for v in [k.age, k.first_iterations, k.last_iterations] {
+                put_u64(&mut w, v);
+            }
+            for list in [&k.unknown_of, &k.aggregate, &k.matrix.col] {
+                put_u64(&mut w, list.len() as u64);
+                w.extend(list.iter().flat_map(|v| v.to_le_bytes()));
+            }
+            put_u64(&mut w, k.matrix.val.len() as u64);
+            k.matrix.val.iter().for_each(|&v| put_f64(&mut w, v));
+            put_u64(&mut w, k.matrix.row_start.len() as u64);
+            k.matrix
+                .row_start
+                .iter()
+                .for_each(|&v| put_u64(&mut w, v as u64));
+        }
+    }
 
     let mut out = Vec::with_capacity(HEADER_LEN + w.len());
     out.extend_from_slice(MAGIC);
@@ -305,6 +336,11 @@ fn decode_payload(r: &mut Reader, version: u32) -> Result<Checkpoint, String> {
         ppe_iterations_max: r.u64()?,
         wall_seconds: r.f64()?,
     };
+    let kept_hierarchy = if version >= 3 {
+        kept_hierarchy(r)?
+    } else {
+        None
+    };
     if !r.0.is_empty() {
         return Err(format!("{} unexpected bytes at the end", r.0.len()));
     }
@@ -327,10 +363,61 @@ fn decode_payload(r: &mut Reader, version: u32) -> Result<Checkpoint, String> {
             dt_max,
             timers,
             removed,
+            kept_hierarchy,
         },
         case_toml,
         run_loop,
     })
+}
+
+/// The kept AMG hierarchy of a version 3 payload, checked for consistency.
+fn kept_hierarchy(r: &mut Reader) -> Result<Option<KeptHierarchy>, String> {
+    match r.take(1)?[0] {
+        0 => return Ok(None),
+        1 => {}
+        other => return Err(format!("invalid kept-hierarchy flag {other}")),
+    }
+    let (age, first_iterations, last_iterations) = (r.u64()?, r.u64()?, r.u64()?);
+    let u32s = |r: &mut Reader| -> Result<Vec<u32>, String> {
+        let n = r.count(4)?;
+        (0..n).map(|_| r.u32()).collect()
+    };
+    let unknown_of = u32s(r)?;
+    let aggregate = u32s(r)?;
+    let col = u32s(r)?;
+    let val = {
+        let n = r.count(8)?;
+        r.f64s(n)?
+    };
+    let row_start = {
+        let n = r.count(8)?;
+        (0..n)
+            .map(|_| usize::try_from(r.u64()?).map_err(|_| "row start too large".to_string()))
+            .collect::<Result<Vec<_>, _>>()?
+    };
+    let rows = row_start.len().saturating_sub(1);
+    let sound = !row_start.is_empty()
+        && row_start[0] == 0
+        && row_start.windows(2).all(|w| w[0] <= w[1])
+        && row_start[rows] == col.len()
+        && col.len() == val.len()
+        && col.iter().all(|&c| (c as usize) < rows)
+        && (aggregate.is_empty() || aggregate.len() == rows);
+    if !sound {
+        return Err("the kept AMG hierarchy's matrix is inconsistent".into());
+    }
+    Ok(Some(KeptHierarchy {
+        matrix: CsrMatrix {
+            row_start,
+            col,
+            val,
+        },
+        aggregate,
+        unknown_of,
+        age,
+        first_iterations,
+        last_iterations,
+    }))
 }
 
 /// Writes a checkpoint of `sim` to `path` atomically (a temporary sibling,
@@ -397,6 +484,16 @@ impl<'a> Reader<'a> {
         self.array().map(f64::from_le_bytes)
     }
 
+    /// A u64 count of values of `size` bytes each, refused when the payload
+    /// cannot hold them (before anything is allocated for them).
+    fn count(&mut self, size: usize) -> Result<usize, String> {
+        let n = usize::try_from(self.u64()?).map_err(|_| "count too large".to_string())?;
+        if n.checked_mul(size).is_none_or(|b| b > self.0.len()) {
+            return Err(format!("{n} values announced, more than the payload holds"));
+        }
+        Ok(n)
+    }
+
     fn f64s(&mut self, n: usize) -> Result<Vec<f64>, String> {
         (0..n).map(|_| self.f64()).collect()
     }
@@ -417,7 +514,11 @@ mod tests {
     /// A collapsing column (0.3 m × 0.4 m in a 0.6 m tank, L = 0.05 m), so that
     /// velocities, pressures and free-surface flags all change from step to step.
     fn small_dam_break() -> Simulation {
-        let l = 0.05;
+        dam_break_at(0.05, SolverParams::default())
+    }
+
+    /// The column of [`small_dam_break`] at spacing `l` with `solver`.
+    fn dam_break_at(l: f64, solver: SolverParams) -> Simulation {
         let mut p = Particles::default();
         fill_block(
             &mut p,
@@ -444,7 +545,7 @@ mod tests {
         Simulation::new(
             p,
             Physics::default(),
-            SolverParams::default(),
+            solver,
             time,
             [[-m, -m], [0.6 + m, 1.2]],
         )
@@ -520,6 +621,59 @@ mod tests {
         assert!(straight.particles.max_speed() > 0.1, "the column must move");
     }
 
+    /// A checkpoint in the middle of a kept AMG hierarchy's life (several
+    /// levels: 300 fluid particles) restores it exactly: the resumed run steps
+    /// on as the straight one, which carries the hierarchy over.
+    #[test]
+    fn restart_with_a_kept_amg_hierarchy_is_exact_bit_for_bit() {
+        let solver = SolverParams {
+            ppe_amg_reuse: 6,
+            ..SolverParams::default()
+        };
+        let (before, after) = (8, 9);
+        let mut straight = dam_break_at(0.02, solver);
+        for _ in 0..before + after {
+            straight.step().expect("step");
+        }
+        let mut first = dam_break_at(0.02, solver);
+        for _ in 0..before {
+            first.step().expect("step");
+        }
+        let kept = first.kept_hierarchy().expect("a kept hierarchy");
+        assert_eq!(kept.age, 2, "built at step 7, carried over to step 8");
+        assert!(!kept.aggregate.is_empty(), "more than one level");
+        let bytes = encode(&first, "", &RunLoopState::default());
+        let back = decode(&bytes).expect("decode");
+        assert_eq!(back.state.kept_hierarchy.as_ref(), Some(&kept));
+        let mut resumed = back
+            .state
+            .restore(first.physics, first.solver, first.time_params, first.domain)
+            .expect("restore");
+        assert_eq!(resumed.kept_hierarchy(), Some(kept));
+        for _ in 0..after {
+            resumed.step().expect("step");
+        }
+        assert_same_bits(&resumed, &straight);
+        // Without the kept hierarchy the resumed run would differ: the check
+        // above can fail.
+        let mut rebuilt = decode(&bytes)
+            .expect("decode")
+            .state
+            .restore(first.physics, first.solver, first.time_params, first.domain)
+            .expect("restore");
+        rebuilt.restore_kept_hierarchy_for_test_none();
+        for _ in 0..after {
+            rebuilt.step().expect("step");
+        }
+        let same = rebuilt
+            .particles
+            .pos
+            .iter()
+            .zip(&straight.particles.pos)
+            .all(|(a, b)| a[0].to_bits() == b[0].to_bits() && a[1].to_bits() == b[1].to_bits());
+        assert!(!same, "a rebuilt hierarchy gives other round-off");
+    }
+
     #[test]
     fn truncated_corrupt_and_foreign_files_are_refused() {
         let sim = small_dam_break();
@@ -543,9 +697,27 @@ mod tests {
         let mut other = bytes.clone();
         other[8] = 7;
         assert!(decode(&other).expect_err("version").contains("version 7"));
-        // A version 1 file (no removed count) is still read, with 0 removed.
-        let mut v1 = Vec::new();
+        // A version 1 file (no removed count, no kept hierarchy) and a version
+        // 2 file (no kept hierarchy) are still read. The unstepped column keeps
+        // none: its payload ends in the flag 0.
         let payload = &bytes[HEADER_LEN..];
+        assert_eq!(payload.last(), Some(&0));
+        let older = |version: u32, body: &[u8]| {
+            let mut file = Vec::new();
+            file.extend_from_slice(MAGIC);
+            file.extend_from_slice(&version.to_le_bytes());
+            file.extend_from_slice(&(body.len() as u64).to_le_bytes());
+            file.extend_from_slice(&crc32fast::hash(body).to_le_bytes());
+            file.extend_from_slice(body);
+            file
+        };
+        let v2 = decode(&older(2, &payload[..payload.len() - 1])).expect("version 2");
+        assert!(v2.state.kept_hierarchy.is_none());
+        assert_eq!(v2.state.particles.len(), sim.particles.len());
+        assert!(decode(&older(2, payload))
+            .expect_err("a version 2 file has no flag")
+            .contains("unexpected bytes"));
+        let mut v1 = Vec::new();
         let mut r = Reader(payload);
         let head = {
             r.string().expect("version string");
@@ -554,7 +726,7 @@ mod tests {
             }
             payload.len() - r.0.len()
         };
-        let body: Vec<u8> = [&payload[..head], &payload[head + 8..]].concat();
+        let body: Vec<u8> = [&payload[..head], &payload[head + 8..payload.len() - 1]].concat();
         v1.extend_from_slice(MAGIC);
         v1.extend_from_slice(&1u32.to_le_bytes());
         v1.extend_from_slice(&(body.len() as u64).to_le_bytes());

@@ -155,6 +155,69 @@ impl AmgHierarchy {
         }
     }
 
+    /// Carries the hierarchy over to `a`, a later matrix of the same problem
+    /// whose unknown u was unknown `previous[u]` of the matrix the hierarchy was
+    /// built for (`u32::MAX`: a new unknown). The finest level's aggregates
+    /// follow the unknowns (a new unknown joins none) and its smoother takes
+    /// `a`'s diagonal; the coarse matrices stay those of the old matrix. The
+    /// hierarchy is then a slightly stale preconditioner of `a`, which the
+    /// flexible CG tolerates; building it afresh costs a tenth of a step.
+    pub fn carry_over(&mut self, a: &CsrMatrix, previous: &[u32]) {
+        debug_assert_eq!(a.n(), previous.len());
+        let w = self.settings.jacobi_weight;
+        let inv: Vec<f64> = a
+            .diagonal()
+            .iter()
+            .map(|&d| if d > 0.0 { w / d } else { 0.0 })
+            .collect();
+        self.sizes[0] = a.n();
+        self.scratch[0] = Mutex::new(vec![0.0; a.n()]);
+        let Some(level) = self.levels.first_mut() else {
+            // A single level: the dense solve of the old matrix would be wrong
+            // for the new one, so rebuild it.
+            self.coarsest = DenseCholesky::factor(a);
+            return;
+        };
+        let nc = level.member_start.len() - 1;
+        let aggregate: Vec<u32> = previous
+            .iter()
+            .map(|&old| {
+                if old == u32::MAX {
+                    NO_AGGREGATE
+                } else {
+                    level.aggregate[old as usize]
+                }
+            })
+            .collect();
+        let members = aggregate_members_of(&aggregate, nc);
+        level.aggregate = aggregate;
+        level.fine_weighted_inv_diag = inv;
+        level.member_start = members.member_start;
+        level.members = members.members;
+    }
+
+    /// The aggregate of each finest-level unknown (`None` for a single level).
+    pub fn finest_aggregates(&self) -> Option<&[u32]> {
+        self.levels.first().map(|l| l.aggregate.as_slice())
+    }
+
+    /// Replaces the finest level's aggregates (a hierarchy rebuilt from a
+    /// checkpoint takes those its original had carried over to); an aggregate
+    /// index beyond the coarse level's is left out of the restriction.
+    pub fn set_finest_aggregates(&mut self, aggregate: Vec<u32>) {
+        if let Some(level) = self.levels.first_mut() {
+            let nc = level.member_start.len() - 1;
+            let aggregate: Vec<u32> = aggregate
+                .into_iter()
+                .map(|c| if (c as usize) < nc { c } else { NO_AGGREGATE })
+                .collect();
+            let members = aggregate_members_of(&aggregate, nc);
+            level.aggregate = aggregate;
+            level.member_start = members.member_start;
+            level.members = members.members;
+        }
+    }
+
     /// Number of levels, the finest and the coarsest included.
     pub fn level_count(&self) -> usize {
         self.levels.len() + 1
@@ -206,7 +269,12 @@ impl AmgHierarchy {
             self.cycle(fine, depth + 1, &bc, &mut xc);
         }
         let s = self.settings.coarse_scale;
-        update(x, |i, xi| xi + s * xc[level.aggregate[i] as usize]);
+        // An unknown that joined after the hierarchy was built (`carry_over`)
+        // has no aggregate: the smoother alone corrects it.
+        update(x, |i, xi| match level.aggregate[i] {
+            NO_AGGREGATE => xi,
+            c => xi + s * xc[c as usize],
+        });
         let r = &mut buffer[..n];
         for _ in 0..self.settings.sweeps {
             jacobi_sweep(a, inv, b, x, r);
@@ -336,20 +404,32 @@ fn pairwise_aggregates(a: &CsrMatrix, strength: f64) -> Vec<u32> {
     aggregate
 }
 
+/// The aggregate of an unknown that belongs to none (`carry_over`).
+const NO_AGGREGATE: u32 = u32::MAX;
+
 /// The members of each aggregate (counting sort, ascending inside each), with an
 /// empty matrix.
 fn aggregate_members(aggregate: &[u32]) -> Coarse {
     let nc = aggregate.iter().map(|&c| c as usize + 1).max().unwrap_or(0);
+    aggregate_members_of(aggregate, nc)
+}
+
+/// [`aggregate_members`] with `nc` aggregates; unknowns in [`NO_AGGREGATE`]
+/// are left out.
+fn aggregate_members_of(aggregate: &[u32], nc: usize) -> Coarse {
     let mut member_start = vec![0usize; nc + 1];
-    for &c in aggregate {
+    for &c in aggregate.iter().filter(|&&c| c != NO_AGGREGATE) {
         member_start[c as usize + 1] += 1;
     }
     for c in 0..nc {
         member_start[c + 1] += member_start[c];
     }
     let mut fill = member_start.clone();
-    let mut members = vec![0u32; aggregate.len()];
+    let mut members = vec![0u32; member_start[nc]];
     for (i, &c) in aggregate.iter().enumerate() {
+        if c == NO_AGGREGATE {
+            continue;
+        }
         members[fill[c as usize]] = i as u32;
         fill[c as usize] += 1;
     }

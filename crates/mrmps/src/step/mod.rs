@@ -30,6 +30,7 @@
 
 mod clock;
 mod correct;
+mod kept_preconditioner;
 mod neighbours;
 mod ppe;
 mod predict;
@@ -47,6 +48,8 @@ use crate::particles::{Kind, Particles};
 use crate::pressure::{PpeSystem, SolveStats};
 use crate::resolution::{Pairs, Resolution, MAX_SIZES};
 use correct::{correct, keep_step_fields, shift};
+pub use kept_preconditioner::KeptHierarchy;
+use kept_preconditioner::KeptPreconditioner;
 use neighbours::{find_neighbours, NeighbourLists};
 use scratch::StepScratch;
 use timing::time_phase;
@@ -111,6 +114,8 @@ pub struct Simulation {
     lists: NeighbourLists,
     /// The PPE system, assembled every step into the same buffers.
     system: PpeSystem,
+    /// The PPE preconditioner, kept for `solver.ppe_amg_reuse` steps.
+    preconditioner: KeptPreconditioner,
 }
 
 /// What the stages of one step read: the state at r^k, the parameters, the pair
@@ -217,6 +222,7 @@ impl Simulation {
             scratch: StepScratch::default(),
             lists: NeighbourLists::default(),
             system: PpeSystem::default(),
+            preconditioner: KeptPreconditioner::default(),
         };
         let class = sim.resolution.classify(&sim.particles.spacing);
         let radii: Vec<f64> = sim.resolution.sizes.iter().map(|s| s.re_lap).collect();
@@ -224,6 +230,23 @@ impl Simulation {
         sim.particles.number_density =
             number_density(&sim.particles.pos, &list, &sim.resolution.bind(&class));
         Ok(sim)
+    }
+
+    /// The AMG hierarchy kept for the next step (`solver.ppe_amg_reuse` > 1), as
+    /// a checkpoint stores it; `None` when none is kept.
+    pub fn kept_hierarchy(&self) -> Option<KeptHierarchy> {
+        self.preconditioner.to_stored()
+    }
+
+    /// Rebuilds the kept AMG hierarchy from what a checkpoint stored.
+    pub fn restore_kept_hierarchy(&mut self, kept: KeptHierarchy) {
+        self.preconditioner.restore(kept);
+    }
+
+    /// Drops the kept AMG hierarchy (a test's control).
+    #[cfg(test)]
+    pub(crate) fn restore_kept_hierarchy_for_test_none(&mut self) {
+        self.preconditioner = KeptPreconditioner::default();
     }
 
     /// Smallest particle spacing [m].
@@ -242,8 +265,16 @@ impl Simulation {
             let mut scratch = std::mem::take(&mut self.scratch);
             let mut lists = std::mem::take(&mut self.lists);
             let mut system = std::mem::take(&mut self.system);
+            let mut kept = std::mem::take(&mut self.preconditioner);
             let mut timers = self.timers;
-            let report = self.run_stages(&mut scratch, &mut lists, &mut system, &mut timers);
+            let report = self.run_stages(
+                &mut scratch,
+                &mut lists,
+                &mut system,
+                &mut kept,
+                &mut timers,
+            );
+            self.preconditioner = kept;
             self.scratch = scratch;
             self.lists = lists;
             self.system = system;
@@ -258,6 +289,7 @@ impl Simulation {
         s: &mut StepScratch,
         lists: &mut NeighbourLists,
         system: &mut PpeSystem,
+        kept: &mut KeptPreconditioner,
         t: &mut PhaseTimes,
     ) -> Result<StepReport, SimError> {
         let dt = self.dt;
@@ -291,7 +323,7 @@ impl Simulation {
             step.assemble(s, system);
         });
         let system: &PpeSystem = system;
-        let ppe = time_phase(&mut t.ppe_solve, || step.solve_ppe(system, s));
+        let ppe = time_phase(&mut t.ppe_solve, || step.solve_ppe(system, s, kept));
         if !ppe.converged {
             return Err(SimError::PpeNotConverged {
                 step: self.step_count,

@@ -1,6 +1,7 @@
 //! Stage 2 of the step: free surface, the PPE (eq. 11), its solve and the
 //! pressure of every particle.
 
+use super::kept_preconditioner::KeptPreconditioner;
 use super::scratch::StepScratch;
 use super::StepInputs;
 use crate::neighbors::NeighborList;
@@ -10,7 +11,7 @@ use crate::operators::{collect_into, divergence_into, number_density_into};
 use crate::params::{SourceDivergence, WallSlip};
 use crate::particles::Kind;
 use crate::pressure::assemble::PpeCoefficients;
-use crate::pressure::{assemble_ppe_into, solve_pcg_with, PpeSystem, Preconditioning, SolveStats};
+use crate::pressure::{assemble_ppe_into, solve_pcg_with, PpeSystem, SolveStats};
 use crate::resolution::Pairs;
 use crate::surface::{asymmetry_into, near_surface_into, SurfaceTest};
 use crate::walls::{free_slip_velocity_into, wall_normals_into};
@@ -208,20 +209,32 @@ impl StepInputs<'_> {
 
     /// The PPE solve: preconditioned CG (`solver.ppe_preconditioner`), warm
     /// started from the last pressure, into `s.unknowns`.
-    pub(super) fn solve_ppe(&self, system: &PpeSystem, s: &mut StepScratch) -> SolveStats {
+    /// The preconditioner is `kept`'s (kept_preconditioner.rs).
+    pub(super) fn solve_ppe(
+        &self,
+        system: &PpeSystem,
+        s: &mut StepScratch,
+        kept: &mut KeptPreconditioner,
+    ) -> SolveStats {
         let last = &self.particles.pressure;
         s.unknowns.clear();
         s.unknowns
             .extend(system.particle_of.iter().map(|&i| last[i as usize]));
-        let preconditioner = Preconditioning::new(&system.matrix, self.solver.ppe_preconditioner);
-        solve_pcg_with(
+        let preconditioner = kept.for_system(
+            system,
+            self.solver.ppe_preconditioner,
+            self.solver.ppe_amg_reuse,
+        );
+        let stats = solve_pcg_with(
             &system.matrix,
             &system.rhs,
             &mut s.unknowns,
             self.solver.ppe_tolerance,
             self.solver.ppe_max_iterations,
-            &preconditioner,
-        )
+            preconditioner,
+        );
+        kept.record(&stats);
+        stats
     }
 
     /// The pressure of every particle (docs/METHOD.md §2 step 3, §3): the solved
