@@ -5,7 +5,9 @@
 # single and the three-size dam break. Run it with two builds and compare:
 #   validation/bitcheck.sh target/release/mrmps > after.txt
 # The hashes of the code before the library-first restructure (commit 9b57237)
-# are in validation/bitcheck_9b57237.txt (docs/PERFORMANCE.md, "Bit identity").
+# are in validation/bitcheck_9b57237.txt (docs/PERFORMANCE.md, "Bit identity");
+# those since the kept AMG hierarchy (commit 5bd6a50, `solver.ppe_amg_reuse`
+# = 6, which changes the round-off) in validation/bitcheck_5bd6a50.txt.
 set -euo pipefail
 bin=${1:-target/release/mrmps}
 root=$(cd "$(dirname "$0")/.." && pwd)
