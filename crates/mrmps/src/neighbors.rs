@@ -86,7 +86,7 @@ pub fn build(pos: &[[f64; 2]], radius: f64) -> NeighborList {
 /// fixed (class by class, then cell order), so it does not depend on threads.
 pub fn build_by_size(pos: &[[f64; 2]], class: &[u8], radius: &[f64]) -> NeighborList {
     let mut lists = PairLists::default();
-    lists.rebuild(pos, class, radius, None);
+    lists.rebuild(pos, class, radius, None, |_| true);
     lists.long
 }
 
@@ -120,7 +120,17 @@ impl PairLists {
     /// than (short[c_i] + short[c_j])/2, each radius at most its long one. One
     /// scan of the cells finds both: the short list is the long one filtered,
     /// in the same order, as [`NeighborList::within_by_size`] would give it.
-    pub fn rebuild(&mut self, pos: &[[f64; 2]], class: &[u8], long: &[f64], short: Option<&[f64]>) {
+    /// With a short list, the particles without `needs_long(i)` get an empty
+    /// long list (the dummy particles: no operator on the long list reads their
+    /// rows) and their scan covers the short radius only.
+    pub fn rebuild(
+        &mut self,
+        pos: &[[f64; 2]],
+        class: &[u8],
+        long: &[f64],
+        short: Option<&[f64]>,
+        needs_long: impl Fn(usize) -> bool + Sync,
+    ) {
         let n = pos.len();
         let classes = if class.is_empty() { 1 } else { long.len() };
         self.grids.resize_with(classes, Grid::default);
@@ -155,6 +165,14 @@ impl PairLists {
                                     block.long.push(j);
                                 }
                             }),
+                            Some(short) if !needs_long(i) => {
+                                let rs = 0.5 * (short[ci] + short[c]);
+                                grid.scan(p, rs, |j, _| {
+                                    if j as usize != i {
+                                        block.short.push(j);
+                                    }
+                                });
+                            }
                             Some(short) => {
                                 let rs = 0.5 * (short[ci] + short[c]);
                                 let rs2 = rs * rs;

@@ -336,13 +336,7 @@ impl AmgHierarchy {
 
 /// out_i = f(i, Σ_j a_ij x_j) for every row, in parallel on large matrices.
 fn rowwise(a: &CsrMatrix, x: &[f64], out: &mut [f64], f: impl Fn(usize, f64) -> f64 + Sync) {
-    let row = |i: usize| {
-        let mut s = 0.0;
-        for k in a.row_start[i]..a.row_start[i + 1] {
-            s += a.val[k] * x[a.col[k] as usize];
-        }
-        f(i, s)
-    };
+    let row = |i: usize| f(i, a.row_dot(i, x));
     if out.len() < SERIAL_BELOW {
         out.iter_mut().enumerate().for_each(|(i, o)| *o = row(i));
     } else {

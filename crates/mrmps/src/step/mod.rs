@@ -298,6 +298,7 @@ impl Simulation {
             find_neighbours(
                 lists,
                 &self.particles.pos,
+                &self.particles.kind,
                 &class,
                 &self.resolution,
                 &self.solver,

@@ -2,6 +2,7 @@
 
 use crate::neighbors::{NeighborList, PairLists};
 use crate::params::SolverParams;
+use crate::particles::Kind;
 use crate::resolution::Resolution;
 
 /// The two neighbour lists of one step, both built at r^k. The simulation keeps
@@ -18,7 +19,8 @@ pub(super) struct NeighbourLists {
 }
 
 impl NeighbourLists {
-    /// The list for the Laplacian (eq. 8) and the PPE.
+    /// The list for the Laplacian (eq. 8) and the PPE; empty for dummy
+    /// particles when the short list is built.
     pub(super) fn long(&self) -> &NeighborList {
         &self.lists.long
     }
@@ -42,6 +44,7 @@ impl NeighbourLists {
 pub(super) fn find_neighbours(
     lists: &mut NeighbourLists,
     pos: &[[f64; 2]],
+    kind: &[Kind],
     class: &[u8],
     resolution: &Resolution,
     solver: &SolverParams,
@@ -64,5 +67,9 @@ pub(super) fn find_neighbours(
         .collect();
     lists.has_short = short_radius.iter().zip(&long_radius).all(|(s, l)| s < l);
     let short = lists.has_short.then_some(short_radius.as_slice());
-    lists.lists.rebuild(pos, class, &long_radius, short);
+    // The long list serves the Laplacian of the fluid (predict) and the PPE rows
+    // of fluid and wall particles: the dummies' own rows need only the short one.
+    lists
+        .lists
+        .rebuild(pos, class, &long_radius, short, |i| kind[i] != Kind::Dummy);
 }
