@@ -487,6 +487,38 @@ mod tests {
         assert_eq!(one.index, direct.index);
     }
 
+    /// Rows without `needs_long` get no long list, and the same short list
+    /// as with it.
+    #[test]
+    fn rows_that_need_no_long_list_keep_their_short_one() {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(3);
+        let n = 700;
+        let pos: Vec<[f64; 2]> = (0..n)
+            .map(|_| [rng.random_range(0.0..1.0), rng.random_range(0.0..0.6)])
+            .collect();
+        let class: Vec<u8> = (0..n).map(|_| rng.random_range(0..2u8)).collect();
+        let (long, short) = ([0.12, 0.2], [0.05, 0.09]);
+        let mut all = PairLists::default();
+        all.rebuild(&pos, &class, &long, Some(&short), |_| true);
+        let mut some = PairLists::default();
+        some.rebuild(&pos, &class, &long, Some(&short), |i| i % 3 != 0);
+        let mut skipped = 0;
+        for i in 0..n {
+            assert_eq!(some.short.of(i), all.short.of(i), "particle {i}");
+            if i % 3 == 0 {
+                assert!(some.long.of(i).is_empty(), "particle {i}");
+                skipped += all.long.of(i).len();
+            } else {
+                assert_eq!(some.long.of(i), all.long.of(i), "particle {i}");
+            }
+        }
+        assert!(skipped > 0);
+        // The short list is the long one filtered, in its order.
+        let direct = all.long.within_by_size(&pos, &class, &short);
+        assert_eq!(direct.start, all.short.start);
+        assert_eq!(direct.index, all.short.index);
+    }
+
     #[test]
     fn clustered_and_duplicate_points() {
         let pos = vec![[0.0, 0.0], [0.0, 0.0], [1e-9, 0.0], [5.0, 5.0]];

@@ -565,6 +565,41 @@ fn every_preconditioner_gives_the_same_pressure() {
     }
 }
 
+/// A kept AMG hierarchy (`ppe_amg_reuse`) changes the pressure only within the
+/// solve's tolerance, keeps the iterations about those of a fresh hierarchy
+/// every step, and does change the round-off (so the option is wired).
+#[test]
+fn ppe_amg_reuse() {
+    let fresh_every_step = SolverParams {
+        ppe_amg_reuse: 1,
+        ..solver()
+    };
+    let fresh = run(Case::Column, fresh_every_step);
+    let kept = SolverParams {
+        ppe_amg_reuse: 6,
+        ..solver()
+    };
+    let r = run(Case::Column, kept);
+    assert!(differ(&r, &fresh), "ppe_amg_reuse = 6 has no effect");
+    let scale = fresh
+        .sim
+        .particles
+        .pressure
+        .iter()
+        .fold(0.0f64, |m, p| m.max(p.abs()));
+    let worst = (0..r.sim.particles.len())
+        .map(|i| (r.sim.particles.pressure[i] - fresh.sim.particles.pressure[i]).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-5 * scale, "pressures differ by {worst} Pa");
+    let total = |run: &Run| -> usize { run.reports.iter().map(|x| x.ppe.iterations).sum() };
+    assert!(
+        total(&r) <= total(&fresh) + STEPS,
+        "{} iterations kept against {} fresh",
+        total(&r),
+        total(&fresh)
+    );
+}
+
 #[test]
 fn ppe_tolerance() {
     let loose = run(

@@ -204,4 +204,92 @@ mod tests {
         assert!(counts[3] <= counts[0] + 4, "{counts:?}");
         assert!(counts[3] <= 20, "{counts:?}");
     }
+
+    /// A hierarchy built for one matrix and carried over to the next (a few
+    /// unknowns at the edge gone, as when particles join the free surface; some
+    /// new to it; the diagonal changed by up to 2 %) still preconditions it: the
+    /// solve converges within the cap the step gives a carried-over hierarchy
+    /// (2 × its first solve's iterations + 10, kept_preconditioner.rs), though
+    /// slower than a fresh one (measured: 26 iterations against 12; the
+    /// diagonal change alone 22, the unknowns gone alone 13). On the dam break
+    /// the mean iterations do not change (docs/PERFORMANCE.md).
+    #[test]
+    fn a_carried_over_amg_hierarchy_preconditions_the_next_matrix() {
+        let m = 96;
+        let old = laplace_2d(m);
+        let mut kept = AmgHierarchy::build(&old, AmgSettings::default());
+        assert!(kept.level_count() > 2);
+        // The next matrix: every 5th point of the top two rows leaves
+        // (Dirichlet, its row and column dropped), the diagonal grows by up to 2 %.
+        let stays: Vec<bool> = (0..m * m).map(|k| k < m * (m - 2) || k % 5 != 0).collect();
+        let mut new_of = vec![u32::MAX; m * m];
+        let mut old_of = Vec::new();
+        for k in 0..m * m {
+            if stays[k] {
+                new_of[k] = old_of.len() as u32;
+                old_of.push(k as u32);
+            }
+        }
+        let rows = old_of
+            .iter()
+            .map(|&k| {
+                let k = k as usize;
+                (old.row_start[k]..old.row_start[k + 1])
+                    .filter(|&e| stays[old.col[e] as usize])
+                    .map(|e| {
+                        let j = old.col[e] as usize;
+                        let v = if j == k {
+                            old.val[e] * (1.0 + 0.02 * ((k % 13) as f64 / 13.0))
+                        } else {
+                            old.val[e]
+                        };
+                        (new_of[j], v)
+                    })
+                    .collect()
+            })
+            .collect();
+        let a = CsrMatrix::from_rows(rows);
+        let n = a.n();
+        assert!(a.asymmetry() == 0.0);
+        // A few unknowns are new to the hierarchy: they join no aggregate.
+        let previous: Vec<u32> = old_of
+            .iter()
+            .enumerate()
+            .map(|(u, &k)| if u % 251 == 0 { u32::MAX } else { k })
+            .collect();
+        let rhs = |n: usize| -> Vec<f64> {
+            (0..n)
+                .map(|i| ((i * 7919) % 101) as f64 / 50.0 - 1.0)
+                .collect()
+        };
+        let mut x_old = vec![0.0; old.n()];
+        let first = solve_pcg_with(&old, &rhs(old.n()), &mut x_old, 1e-8, 500, &kept);
+        assert!(first.converged);
+        kept.carry_over(&a, &previous);
+        let b = rhs(n);
+        let mut x = vec![0.0; n];
+        let carried = solve_pcg_with(&a, &b, &mut x, 1e-8, 500, &kept);
+        let mut y = vec![0.0; n];
+        let fresh = AmgHierarchy::build(&a, AmgSettings::default());
+        let rebuilt = solve_pcg_with(&a, &b, &mut y, 1e-8, 500, &fresh);
+        assert!(carried.converged && rebuilt.converged);
+        eprintln!(
+            "iterations: carried over {}, fresh {}",
+            carried.iterations, rebuilt.iterations
+        );
+        assert!(
+            carried.iterations <= 2 * first.iterations + 10,
+            "carried over {} against the cap {}",
+            carried.iterations,
+            2 * first.iterations + 10
+        );
+        // Both solve the same system.
+        let diff = x
+            .iter()
+            .zip(&y)
+            .map(|(p, q)| (p - q).abs())
+            .fold(0.0, f64::max);
+        let size = y.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        assert!(diff < 1e-6 * size, "{diff} against {size}");
+    }
 }

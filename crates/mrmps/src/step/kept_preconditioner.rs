@@ -60,12 +60,7 @@ impl KeptPreconditioner {
     /// The preconditioner for `system`: the kept one carried over when it is an
     /// AMG hierarchy younger than `reuse` steps whose last solve took at most 1.5
     /// times the iterations of its first plus one, else a new one of `kind`.
-    pub(super) fn for_system(
-        &mut self,
-        system: &PpeSystem,
-        kind: Kind,
-        reuse: usize,
-    ) -> &Preconditioning {
+    pub(super) fn prepare(&mut self, system: &PpeSystem, kind: Kind, reuse: usize) {
         let fresh_enough = self.age < reuse
             && self.last_iterations as f64 <= 1.5 * self.first_iterations as f64 + 1.0
             && self.unknown_of.len() == system.unknown_of.len();
@@ -87,7 +82,32 @@ impl KeptPreconditioner {
             }
         }
         self.unknown_of.clone_from(&system.unknown_of);
-        self.built.as_ref().expect("built above")
+    }
+
+    /// The preconditioner [`prepare`](Self::prepare) made ready.
+    pub(super) fn get(&self) -> &Preconditioning {
+        self.built.as_ref().expect("prepare comes first")
+    }
+
+    /// Whether the prepared preconditioner is a carried-over one.
+    pub(super) fn is_carried_over(&self) -> bool {
+        self.age > 1
+    }
+
+    /// The iteration cap of a solve with a carried-over hierarchy: past it the
+    /// hierarchy is taken as spoilt and rebuilt. A stale coarse level can
+    /// over-correct badly (measured on a grid Laplacian that lost 6 % of its
+    /// unknowns: 69 iterations against 13 fresh), so the solve must not run on
+    /// to `ppe_max_iterations` with it.
+    pub(super) fn carried_over_cap(&self) -> usize {
+        2 * self.first_iterations + 10
+    }
+
+    /// Builds a new preconditioner for `system` now (a carried-over one failed).
+    pub(super) fn rebuild(&mut self, system: &PpeSystem, kind: Kind, reuse: usize) {
+        self.age = 0;
+        self.unknown_of.clear();
+        self.prepare(system, kind, reuse);
     }
 
     /// Records the iterations of the solve just made with it.

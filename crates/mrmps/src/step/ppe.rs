@@ -220,20 +220,34 @@ impl StepInputs<'_> {
         s.unknowns.clear();
         s.unknowns
             .extend(system.particle_of.iter().map(|&i| last[i as usize]));
-        let preconditioner = kept.for_system(
-            system,
-            self.solver.ppe_preconditioner,
-            self.solver.ppe_amg_reuse,
-        );
-        let stats = solve_pcg_with(
+        let (kind, reuse) = (self.solver.ppe_preconditioner, self.solver.ppe_amg_reuse);
+        let (tolerance, max_iterations) =
+            (self.solver.ppe_tolerance, self.solver.ppe_max_iterations);
+        kept.prepare(system, kind, reuse);
+        let mut spent = 0;
+        if kept.is_carried_over() {
+            // A carried-over hierarchy gets a capped try; if it fails, a fresh
+            // one goes on from where it stopped.
+            let cap = kept.carried_over_cap().min(max_iterations);
+            let (a, b, x) = (&system.matrix, &system.rhs, &mut s.unknowns);
+            let first = solve_pcg_with(a, b, x, tolerance, cap, kept.get());
+            if first.converged {
+                kept.record(&first);
+                return first;
+            }
+            spent = first.iterations;
+            kept.rebuild(system, kind, reuse);
+        }
+        let mut stats = solve_pcg_with(
             &system.matrix,
             &system.rhs,
             &mut s.unknowns,
-            self.solver.ppe_tolerance,
-            self.solver.ppe_max_iterations,
-            preconditioner,
+            tolerance,
+            max_iterations - spent,
+            kept.get(),
         );
         kept.record(&stats);
+        stats.iterations += spent;
         stats
     }
 
