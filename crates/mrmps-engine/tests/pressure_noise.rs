@@ -1,9 +1,10 @@
 //! The pressure-noise guard of issue 14: the coarse dam break (H/d = 30, the
 //! shipped case at spacing scale 4) to t = 1.45 s (t* = 5.86) with the shipped
 //! defaults, and the raw scatter of P1 over t* ∈ [3, 5.5] as `mrmps validate`
-//! measures it (validation/noise.rs). Measured 0.258 ρgH at commit c490892 and
-//! since (docs/VALIDATION.md, "Pressure noise"); the bound leaves 15 % for
-//! round-off and thread-count changes of a chaotic flow. A change that makes
+//! measures it (validation/noise.rs). Measured 0.258 ρgH at commit c490892, and
+//! 0.236 since the kept AMG hierarchy (5bd6a50), which changes only the
+//! round-off (docs/VALIDATION.md, "Round-off spread"); the bound leaves 15 % over
+//! the larger for round-off changes of a chaotic flow. A change that makes
 //! the wall pressure noisier than that fails here. About 30 s in release.
 
 use mrmps_engine::output;
@@ -12,9 +13,9 @@ use mrmps_engine::validation::noise::sensor_noise;
 use mrmps_engine::{case, RunOptions, Runner};
 use std::path::Path;
 
-/// Raw P1 scatter bound [ρgH]: the measured 0.258 plus 15 %.
+/// Raw P1 scatter bound [ρgH]: the larger measured value, 0.258, plus 15 %.
 const P1_RAW_SCATTER_BOUND: f64 = 0.30;
-/// Share of negative raw P1 samples after the rise: measured 5.3 %.
+/// Share of negative raw P1 samples after the rise: measured 5.3 %, then 2.1 %.
 const P1_NEGATIVE_SHARE_BOUND: f64 = 0.08;
 
 #[test]
