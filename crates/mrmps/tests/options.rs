@@ -534,30 +534,38 @@ fn surface_thresholds_move_the_flags() {
 
 // ---- PPE solve ---------------------------------------------------------------
 
+/// Largest |P_a − P_b| over the particles, and the largest |P_b| [Pa].
+fn pressure_difference(a: &Run, b: &Run) -> (f64, f64) {
+    let (p, q) = (&a.sim.particles.pressure, &b.sim.particles.pressure);
+    let worst = p
+        .iter()
+        .zip(q)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    (worst, q.iter().fold(0.0f64, |m, y| m.max(y.abs())))
+}
+
+/// PPE iterations over a run.
+fn total_iterations(r: &Run) -> usize {
+    r.reports.iter().map(|x| x.ppe.iterations).sum()
+}
+
 #[test]
 fn every_preconditioner_gives_the_same_pressure() {
     let amg = defaults(Case::Column);
-    let amg_iterations: usize = amg.reports.iter().map(|x| x.ppe.iterations).sum();
-    let scale = amg
-        .sim
-        .particles
-        .pressure
-        .iter()
-        .fold(0.0f64, |m, p| m.max(p.abs()));
+    let amg_iterations = total_iterations(&amg);
     for kind in [Preconditioner::Jacobi, Preconditioner::Ic0] {
         let s = SolverParams {
             ppe_preconditioner: kind,
             ..solver()
         };
         let r = run(Case::Column, s);
-        let iterations: usize = r.reports.iter().map(|x| x.ppe.iterations).sum();
+        let iterations = total_iterations(&r);
         assert!(
             iterations > amg_iterations,
             "{kind:?}: {iterations} iterations against AMG's {amg_iterations}"
         );
-        let worst = (0..r.sim.particles.len())
-            .map(|i| (r.sim.particles.pressure[i] - amg.sim.particles.pressure[i]).abs())
-            .fold(0.0, f64::max);
+        let (worst, scale) = pressure_difference(&r, &amg);
         assert!(
             worst < 1e-5 * scale,
             "{kind:?}: pressures differ by {worst} Pa"
@@ -581,22 +589,12 @@ fn ppe_amg_reuse() {
     };
     let r = run(Case::Column, kept);
     assert!(differ(&r, &fresh), "ppe_amg_reuse = 6 has no effect");
-    let scale = fresh
-        .sim
-        .particles
-        .pressure
-        .iter()
-        .fold(0.0f64, |m, p| m.max(p.abs()));
-    let worst = (0..r.sim.particles.len())
-        .map(|i| (r.sim.particles.pressure[i] - fresh.sim.particles.pressure[i]).abs())
-        .fold(0.0, f64::max);
+    let (worst, scale) = pressure_difference(&r, &fresh);
     assert!(worst < 1e-5 * scale, "pressures differ by {worst} Pa");
-    let total = |run: &Run| -> usize { run.reports.iter().map(|x| x.ppe.iterations).sum() };
+    let (kept_total, fresh_total) = (total_iterations(&r), total_iterations(&fresh));
     assert!(
-        total(&r) <= total(&fresh) + STEPS,
-        "{} iterations kept against {} fresh",
-        total(&r),
-        total(&fresh)
+        kept_total <= fresh_total + STEPS,
+        "{kept_total} iterations kept against {fresh_total} fresh"
     );
 }
 
