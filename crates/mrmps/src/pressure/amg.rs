@@ -171,7 +171,10 @@ impl AmgHierarchy {
             .map(|&d| if d > 0.0 { w / d } else { 0.0 })
             .collect();
         self.sizes[0] = a.n();
-        self.scratch[0] = Mutex::new(vec![0.0; a.n()]);
+        self.scratch[0]
+            .get_mut()
+            .unwrap_or_else(|e| e.into_inner())
+            .resize(a.n(), 0.0);
         let Some(level) = self.levels.first_mut() else {
             // A single level: the dense solve of the old matrix would be wrong
             // for the new one, so rebuild it.

@@ -114,6 +114,36 @@ mod tests {
             .collect()
     }
 
+    /// Shifting displacements of fluid particles of spacing `l` at `pos`, with
+    /// the list at r_e of the square lattice (2.1 L, Zhang's kernel).
+    fn shifts(
+        pos: &[[f64; 2]],
+        vel: &[[f64; 2]],
+        free_surface: &[bool],
+        l: f64,
+        dt: f64,
+    ) -> Vec<[f64; 2]> {
+        let k = KernelKind::Zhang2012;
+        let r = ReferenceValues::from_lattice(k, l, 2.1, 4.0);
+        let list = neighbors::build(pos, r.re);
+        let kind = vec![Kind::Fluid; pos.len()];
+        let spacing = vec![l; pos.len()];
+        let input = ShiftInputs {
+            pos,
+            vel,
+            kind: &kind,
+            spacing: &spacing,
+            free_surface,
+        };
+        shift_displacements(
+            input,
+            &list,
+            &Resolution::uniform(k, r).bind(&[]),
+            dt,
+            &on(),
+        )
+    }
+
     fn on() -> Shifting {
         Shifting {
             enabled: true,
@@ -125,77 +155,30 @@ mod tests {
     #[test]
     fn no_shift_on_a_perfect_lattice_or_at_rest() {
         let (l, n) = (0.1, 9);
-        let k = KernelKind::Zhang2012;
-        let r = ReferenceValues::from_lattice(k, l, 2.1, 4.0);
         let pos = lattice(n, l);
-        let list = neighbors::build(&pos, r.re);
-        let kind = vec![Kind::Fluid; pos.len()];
-        let spacing = vec![l; pos.len()];
         let surface = vec![false; pos.len()];
         let moving = vec![[1.0, 0.5]; pos.len()];
-        let input = ShiftInputs {
-            pos: &pos,
-            vel: &moving,
-            kind: &kind,
-            spacing: &spacing,
-            free_surface: &surface,
-        };
-        let dr = shift_displacements(
-            input,
-            &list,
-            &Resolution::uniform(k, r).bind(&[]),
-            1e-3,
-            &on(),
-        );
+        let dr = shifts(&pos, &moving, &surface, l, 1e-3);
         let centre = 4 * n + 4;
         assert!(dr[centre][0].abs() < 1e-15 && dr[centre][1].abs() < 1e-15);
         // At rest nothing moves, even with a displaced particle.
         let mut pos2 = pos.clone();
         pos2[centre][0] += 0.3 * l;
         let still = vec![[0.0; 2]; pos.len()];
-        let input = ShiftInputs {
-            pos: &pos2,
-            vel: &still,
-            ..input
-        };
-        let dr = shift_displacements(
-            input,
-            &list,
-            &Resolution::uniform(k, r).bind(&[]),
-            1e-3,
-            &on(),
-        );
+        let dr = shifts(&pos2, &still, &surface, l, 1e-3);
         assert!(dr.iter().all(|d| d[0] == 0.0 && d[1] == 0.0));
     }
 
     #[test]
     fn a_crowded_particle_moves_back_towards_its_site_and_the_surface_only_tangentially() {
         let (l, n) = (0.1, 9);
-        let k = KernelKind::Zhang2012;
-        let r = ReferenceValues::from_lattice(k, l, 2.1, 4.0);
         let mut pos = lattice(n, l);
         let centre = 4 * n + 4;
         pos[centre][0] += 0.3 * l;
-        let list = neighbors::build(&pos, r.re);
-        let kind = vec![Kind::Fluid; pos.len()];
-        let spacing = vec![l; pos.len()];
         let vel = vec![[1.0, 0.0]; pos.len()];
         // The top row is a free surface.
         let surface: Vec<bool> = (0..pos.len()).map(|k| k / n == n - 1).collect();
-        let input = ShiftInputs {
-            pos: &pos,
-            vel: &vel,
-            kind: &kind,
-            spacing: &spacing,
-            free_surface: &surface,
-        };
-        let dr = shift_displacements(
-            input,
-            &list,
-            &Resolution::uniform(k, r).bind(&[]),
-            0.01,
-            &on(),
-        );
+        let dr = shifts(&pos, &vel, &surface, l, 0.01);
         // Displaced to +x, it is pushed back to −x, by less than the cap.
         assert!(dr[centre][0] < 0.0, "{:?}", dr[centre]);
         assert!(dr[centre][1].abs() < 1e-12);
@@ -206,17 +189,7 @@ mod tests {
         assert!(dr[top - n][1].abs() < 1e-15, "{:?}", dr[top - n]);
         // Without the surface rule it would be pushed out of the fluid (+y).
         let none = vec![false; pos.len()];
-        let free = ShiftInputs {
-            free_surface: &none,
-            ..input
-        };
-        let dr = shift_displacements(
-            free,
-            &list,
-            &Resolution::uniform(k, r).bind(&[]),
-            0.01,
-            &on(),
-        );
+        let dr = shifts(&pos, &vel, &none, l, 0.01);
         assert!(dr[top][1] > 0.0, "{:?}", dr[top]);
     }
 }
