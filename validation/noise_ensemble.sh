@@ -10,7 +10,8 @@
 # Usage: validation/noise_ensemble.sh NAME SCALE END N [--set key=value ...]
 #   e.g. validation/noise_ensemble.sh shifting 4 1.45 6 --set solver.shifting.enabled=true
 # Runs go to ${OUT:-runs/noise_ensemble}/NAME_eK; the sensor P1f (the fluid at
-# the P1 face) is added to every run.
+# the P1 face) is added to every run. COURANT=0.3 moves the members' base
+# Courant number (default: the case's 0.2).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 [ $# -ge 4 ] || { sed -n 2,13p "$0"; exit 2; }
@@ -22,7 +23,7 @@ BIN=target/release/mrmps
 member() {
   local k=$1; shift
   local c
-  c=$(python3 -c "print(0.2 + $k * 1e-5)")
+  c=$(python3 -c "print(${COURANT:-0.2} + $k * 1e-5)")
   if ! RAYON_NUM_THREADS=1 "$BIN" run cases/dam_break_single.toml --spacing-scale "$scale" \
       --end-time "$end" --quiet --out "$OUT/${name}_e$k" "$@" --set "time.courant=$c" \
       --set 'probes[5]={kind="wall_fluid_pressure", name="P1f", x=3.22, y=0.16, size=0.09}' \

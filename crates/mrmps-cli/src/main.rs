@@ -355,6 +355,21 @@ fn drive(mut runner: Runner, quiet: bool) -> Result<Outcome, RunError> {
     outcome
 }
 
+/// Warns when a particle outran the neighbour lists' skin in some step: the
+/// run is then not to be trusted at that Courant number.
+fn warn_skin_overruns(dir: &Path) {
+    let Ok(summary) = output::Summary::read(dir) else {
+        return;
+    };
+    if let Some(check) = summary.neighbour_skin.filter(|c| c.overruns > 0) {
+        eprintln!(
+            "warning: in {} steps a particle moved more than half the neighbour lists' skin \
+             ({:.2} of its spacings, skin {:.2}), so a pair may have been missed: lower time.courant or time.dt_max",
+            check.overruns, check.largest_move, check.skin
+        );
+    }
+}
+
 /// Reports how `run` / `resume` ended, plots if asked, and gives the exit code.
 fn finish(result: Result<Outcome, RunError>, dir: &Path, quiet: bool, plot: bool) -> ExitCode {
     let outcome = match result {
@@ -380,6 +395,7 @@ fn finish(result: Result<Outcome, RunError>, dir: &Path, quiet: bool, plot: bool
             dir.display()
         ),
     }
+    warn_skin_overruns(dir);
     if plot {
         if let Err(e) = plot::plot_run(dir) {
             eprintln!("error: plotting: {e}");

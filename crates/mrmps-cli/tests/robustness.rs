@@ -412,7 +412,7 @@ fn summary(dir: &Path) -> serde_json::Value {
 fn an_injected_instability_stops_with_a_reason_and_exit_code_3() {
     for (sets, reason, kind) in [
         (
-            &["time.dt_max=1.0", "time.courant=50"][..],
+            &["time.dt_max=1.0"][..],
             "left the domain at step 1",
             "left_domain",
         ),

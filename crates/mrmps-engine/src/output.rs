@@ -124,6 +124,19 @@ pub struct PpeSummary {
     pub iterations_max: u64,
 }
 
+/// The check that no particle outran the neighbour lists' skin
+/// (`mrmps::params::TimeParams::skin`).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct SkinCheck {
+    /// The skin, in spacings (2C + 0.1).
+    pub skin: f64,
+    /// The largest distance a fluid particle moved in one step, in spacings.
+    pub largest_move: f64,
+    /// Steps in which a particle moved more than half the skin (0 in a sound
+    /// run; otherwise lower `time.courant`).
+    pub overruns: u64,
+}
+
 /// Wall seconds per phase (`mrmps::step::PhaseTimes`).
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct Phases {
@@ -201,6 +214,9 @@ pub struct Summary {
     pub ppe: PpeSummary,
     /// Wall seconds by phase.
     pub phase_seconds: Phases,
+    /// The neighbour-skin check (absent in summaries of older versions).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub neighbour_skin: Option<SkinCheck>,
     /// Simulated time of DIR/checkpoint.bin, when this run wrote one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub checkpoint_time: Option<f64>,

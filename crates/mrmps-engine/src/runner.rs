@@ -23,8 +23,8 @@
 
 use crate::case::{self, Case};
 use crate::output::{
-    self, by_spacing, fluid_sizes, Counts, Failure, FailureKind, Phases, PpeSummary, Status,
-    Summary, CASE, CHECKPOINT, PVD, SUMMARY, TIMESERIES,
+    self, by_spacing, fluid_sizes, Counts, Failure, FailureKind, Phases, PpeSummary, SkinCheck,
+    Status, Summary, CASE, CHECKPOINT, PVD, SUMMARY, TIMESERIES,
 };
 use mrmps::analysis::hydrostatic_report;
 use mrmps::io::checkpoint::{self, RunLoopState};
@@ -724,6 +724,11 @@ impl Runner {
                 ppe_solve: sim.timers.ppe_solve,
                 other: sim.timers.other,
             },
+            neighbour_skin: Some(SkinCheck {
+                skin: sim.time_params.skin(),
+                largest_move: sim.largest_move,
+                overruns: sim.skin_overruns,
+            }),
             checkpoint_time: self.checkpoint_time,
             hydrostatic: (self.case.output.hydrostatic_report && status != Status::Running).then(
                 || {

@@ -44,6 +44,7 @@ fn step_report<'py>(py: Python<'py>, r: &mrmps::step::StepReport) -> PyResult<Bo
     d.set_item("ppe_residual", r.ppe.relative_residual)?;
     d.set_item("surface_count", r.surface_count)?;
     d.set_item("max_speed", r.max_speed)?;
+    d.set_item("largest_move", r.largest_move)?;
     Ok(d)
 }
 
@@ -58,7 +59,8 @@ impl Simulation {
     /// Returns:
     ///     what the step did: {'dt': time step taken [s], 'ppe_iterations': int,
     ///     'ppe_residual': relative residual, 'surface_count': free-surface
-    ///     particles, 'max_speed': largest fluid speed [m/s]}.
+    ///     particles, 'max_speed': largest fluid speed [m/s], 'largest_move':
+    ///     largest distance a fluid particle moved, in its spacings}.
     ///
     /// Raises:
     ///     SimulationError: the step failed (non-finite values, a particle left the

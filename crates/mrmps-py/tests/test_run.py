@@ -97,7 +97,14 @@ def test_simulation_arrays_shapes_dtypes_and_copies(a1_case: mrmps.Case):
     assert np.any(sim.positions != 0.0)
     assert sim.time == 0.0 and sim.step_count == 0 and sim.dt == pytest.approx(1e-3)
     report = sim.step()
-    assert set(report) == {"dt", "ppe_iterations", "ppe_residual", "surface_count", "max_speed"}
+    assert set(report) == {
+        "dt",
+        "ppe_iterations",
+        "ppe_residual",
+        "surface_count",
+        "max_speed",
+        "largest_move",
+    }
     assert sim.step_count == 1 and sim.time == report["dt"]
     assert set(sim.probes()) == {"p_y0.1", "p_y0.5", "h_x0.5"}
     assert sim.gravity == (0.0, -9.81) and sim.density == 1000.0

@@ -90,6 +90,71 @@ pub fn build_by_size(pos: &[[f64; 2]], class: &[u8], radius: &[f64]) -> Neighbor
     lists.long
 }
 
+/// A sub-list kept from step to step: the pairs of another list that are closer
+/// than (radius[c_i] + radius[c_j])/2 at other positions, in that list's order
+/// (the step's short list, built at r^k with a skin, filtered at r*: the
+/// operators at r* then skip the skin's pairs, which contribute nothing).
+#[derive(Debug, Clone, Default)]
+pub struct SubList {
+    /// The pairs kept.
+    pub list: NeighborList,
+    /// One buffer per block of particles, filled in parallel.
+    blocks: Vec<Block>,
+}
+
+impl SubList {
+    /// Refills the sub-list from `of` at `pos`, with the size classes `class`
+    /// (empty: one class, `radius[0]`). A pair is kept when its squared distance
+    /// is below r² (1 + 1e-12): the margin keeps every pair whose distance,
+    /// rounded, is below r, so an operator that skips r ≥ r_e,ij sums the same
+    /// terms in the same order from either list.
+    pub fn refill(&mut self, of: &NeighborList, pos: &[[f64; 2]], class: &[u8], radius: &[f64]) {
+        let n = of.start.len().saturating_sub(1);
+        // Squared radii with the margin, per pair of classes.
+        let classes = radius.len();
+        let limit: Vec<f64> = (0..classes * classes)
+            .map(|k| {
+                let r = 0.5 * (radius[k / classes] + radius[k % classes]);
+                r * r * (1.0 + 1e-12)
+            })
+            .collect();
+        let limit = &limit;
+        self.blocks
+            .resize_with(n.div_ceil(PARTICLES_PER_CHUNK), Block::default);
+        self.blocks
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(b, block)| {
+                block.clear();
+                for i in b * PARTICLES_PER_CHUNK..((b + 1) * PARTICLES_PER_CHUNK).min(n) {
+                    let p = pos[i];
+                    let row = if class.is_empty() {
+                        &limit[..1]
+                    } else {
+                        &limit[class[i] as usize * classes..][..classes]
+                    };
+                    for &j in of.of(i) {
+                        let q = pos[j as usize];
+                        let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+                        let c = if class.is_empty() {
+                            0
+                        } else {
+                            class[j as usize] as usize
+                        };
+                        if dx * dx + dy * dy < row[c] {
+                            block.long.push(j);
+                        }
+                    }
+                    block.long_ends.push(block.long.len());
+                }
+            });
+        let max = radius.iter().copied().fold(0.0, f64::max);
+        join_blocks(&mut self.list, &self.blocks, max, |b| {
+            (&b.long_ends, &b.long)
+        });
+    }
+}
+
 /// A long and a short neighbour list found in one search, with the buffers that
 /// the next search reuses (a step that allocated its lists afresh spent 5 % of
 /// its time in page faults).

@@ -380,9 +380,9 @@ pub struct TimeParams {
     /// neighbour within r_e.
     pub courant: f64,
     /// Courant number of isolated particles (spray with no neighbour within r_e
-    /// plus the list's skin of L/2): they fly ballistically, and need only not
-    /// cross the skin in one step, so it may not exceed 0.5. Set it equal to
-    /// `courant` for the classic rule over all particles.
+    /// plus the list's skin, [`TimeParams::skin`]): they fly ballistically, and
+    /// need only not cross the skin in one step, so it may not exceed 0.5. Set
+    /// it equal to `courant` for the classic rule over all particles.
     pub courant_isolated: f64,
     /// Which spacing the Courant numbers use with particles of several sizes.
     pub courant_spacing: CourantSpacing,
@@ -569,11 +569,29 @@ impl SolverParams {
 }
 
 impl TimeParams {
+    /// The neighbour lists' skin, in spacings: one list built at r^k serves the
+    /// whole step (step/mod.rs), and two particles that each move C spacings
+    /// close in by 2C, so the skin is 2C plus a margin of 0.1 for the pressure's
+    /// acceleration within the step and the shift, and no less than the
+    /// isolated particles' Courant number. 0.5 at the defaults (C = 0.2).
+    pub fn skin(&self) -> f64 {
+        (2.0 * self.courant + 0.1).max(self.courant_isolated)
+    }
+
     /// The values that cannot be simulated (empty when all are fine).
     pub fn issues(&self) -> Vec<ParamIssue> {
         let mut is = Issues(Vec::new());
         is.positive("time.end", self.end, " of seconds");
         is.positive("time.courant", self.courant, "");
+        if self.courant > 0.5 {
+            is.push(
+                "time.courant",
+                format!(
+                    "{}: must be at most 0.5 (a particle may not cross half a spacing in one step)",
+                    self.courant
+                ),
+            );
+        }
         if !(self.courant_isolated > 0.0 && self.courant_isolated <= 0.5) {
             is.push(
                 "time.courant_isolated",

@@ -12,14 +12,14 @@
 //! (step/scratch.rs) are not such state: each step overwrites them before it
 //! reads them, so they are not stored and a restored run starts with empty ones.
 //!
-//! # Format (version 3)
+//! # Format (version 4)
 //!
 //! Little-endian throughout:
 //!
 //! | offset | size | content |
 //! | --- | --- | --- |
 //! | 0 | 8 | magic `MRMPSCKP` |
-//! | 8 | 4 | format version, u32 (3; versions 1 and 2 are still read) |
+//! | 8 | 4 | format version, u32 (4; versions 1 to 3 are still read) |
 //! | 12 | 8 | payload length in bytes, u64 |
 //! | 20 | 4 | CRC-32 (IEEE) of the payload, u32 |
 //! | 24 | … | payload |
@@ -37,7 +37,9 @@
 //! a u8 flag, 0 for none, else `age`, `first_iterations`, `last_iterations`
 //! u64, `unknown_of` and `aggregate` (each a u64 count and u32 values), and the
 //! matrix it was built for: rows u64, entries u64, `row_start` (rows + 1 u64),
-//! `col` (u32), `val` (f64). A string is a u64 byte length and UTF-8 bytes.
+//! `col` (u32), `val` (f64), then (version 4 on) the neighbour-skin check
+//! (`Simulation::skin_overruns` u64, `Simulation::largest_move` f64; 0 for an
+//! older file). A string is a u64 byte length and UTF-8 bytes.
 //!
 //! A file shorter or longer than its header says is reported as truncated (or
 //! trailing data), a payload whose CRC differs as corrupt.
@@ -61,7 +63,7 @@ use std::path::Path;
 /// The first eight bytes of every checkpoint file.
 pub const MAGIC: &[u8; 8] = b"MRMPSCKP";
 /// The format version this build writes and reads.
-pub const VERSION: u32 = 3;
+pub const VERSION: u32 = 4;
 const HEADER_LEN: usize = 24;
 
 /// The front end's time-loop state, stored so that a resumed run writes its
@@ -105,6 +107,10 @@ pub struct SimState {
     pub removed: usize,
     /// The AMG hierarchy kept for the next step, if any.
     pub kept_hierarchy: Option<KeptHierarchy>,
+    /// `Simulation::skin_overruns`.
+    pub skin_overruns: u64,
+    /// `Simulation::largest_move`.
+    pub largest_move: f64,
 }
 
 impl SimState {
@@ -127,6 +133,8 @@ impl SimState {
             timers,
             removed,
             kept_hierarchy,
+            skin_overruns,
+            largest_move,
         } = self;
         let number_density = std::mem::take(&mut particles.number_density);
         let mut sim = Simulation::new(particles, physics, solver, time_params, domain)?;
@@ -137,6 +145,8 @@ impl SimState {
         sim.dt_max = dt_max;
         sim.timers = timers;
         sim.removed = removed;
+        sim.skin_overruns = skin_overruns;
+        sim.largest_move = largest_move;
         if let Some(kept) = kept_hierarchy {
             sim.restore_kept_hierarchy(kept);
         }
@@ -217,6 +227,8 @@ pub fn encode(sim: &Simulation, case_toml: &str, run_loop: &RunLoopState) -> Vec
                 .for_each(|&v| put_u64(&mut w, v as u64));
         }
     }
+    put_u64(&mut w, sim.skin_overruns);
+    put_f64(&mut w, sim.largest_move);
 
     let mut out = Vec::with_capacity(HEADER_LEN + w.len());
     out.extend_from_slice(MAGIC);
@@ -341,6 +353,11 @@ fn decode_payload(r: &mut Reader, version: u32) -> Result<Checkpoint, String> {
     } else {
         None
     };
+    let (skin_overruns, largest_move) = if version >= 4 {
+        (r.u64()?, r.f64()?)
+    } else {
+        (0, 0.0)
+    };
     if !r.0.is_empty() {
         return Err(format!("{} unexpected bytes at the end", r.0.len()));
     }
@@ -364,6 +381,8 @@ fn decode_payload(r: &mut Reader, version: u32) -> Result<Checkpoint, String> {
             timers,
             removed,
             kept_hierarchy,
+            skin_overruns,
+            largest_move,
         },
         case_toml,
         run_loop,
@@ -574,6 +593,12 @@ mod tests {
         assert_eq!(a.dt_max.to_bits(), b.dt_max.to_bits(), "dt_max");
         assert_eq!(a.step_count, b.step_count);
         assert_eq!(a.removed, b.removed, "removed");
+        assert_eq!(a.skin_overruns, b.skin_overruns, "skin overruns");
+        assert_eq!(
+            a.largest_move.to_bits(),
+            b.largest_move.to_bits(),
+            "largest move"
+        );
     }
 
     #[test]
@@ -587,9 +612,11 @@ mod tests {
         for _ in 0..n {
             first.step().expect("step");
         }
-        // The removed-spray count travels with the state.
+        // The removed-spray count and the skin check travel with the state.
         first.removed = 3;
         straight.removed = 3;
+        first.skin_overruns += 2;
+        straight.skin_overruns += 2;
         let run_loop = RunLoopState {
             next_row: 0.05,
             next_frame: 0.1,
@@ -697,10 +724,11 @@ mod tests {
         let mut other = bytes.clone();
         other[8] = 7;
         assert!(decode(&other).expect_err("version").contains("version 7"));
-        // A version 1 file (no removed count, no kept hierarchy) and a version
-        // 2 file (no kept hierarchy) are still read. The unstepped column keeps
-        // none: its payload ends in the flag 0.
-        let payload = &bytes[HEADER_LEN..];
+        // A version 1 file (no removed count, no kept hierarchy), a version
+        // 2 file (no kept hierarchy) and a version 3 file (no skin check) are
+        // still read. The unstepped column keeps no hierarchy: its version 3
+        // payload ends in the flag 0.
+        let payload = &bytes[HEADER_LEN..bytes.len() - 16];
         assert_eq!(payload.last(), Some(&0));
         let older = |version: u32, body: &[u8]| {
             let mut file = Vec::new();
@@ -711,6 +739,8 @@ mod tests {
             file.extend_from_slice(body);
             file
         };
+        let v3 = decode(&older(3, payload)).expect("version 3");
+        assert_eq!((v3.state.skin_overruns, v3.state.largest_move), (0, 0.0));
         let v2 = decode(&older(2, &payload[..payload.len() - 1])).expect("version 2");
         assert!(v2.state.kept_hierarchy.is_none());
         assert_eq!(v2.state.particles.len(), sim.particles.len());

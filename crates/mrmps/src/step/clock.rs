@@ -5,7 +5,7 @@ use super::{Simulation, StepReport};
 use crate::error::SimError;
 use crate::neighbors::NeighborList;
 use crate::params::{CourantSpacing, LeavePolicy};
-use crate::particles::Kind;
+use crate::particles::{Kind, Particles};
 use crate::pressure::SolveStats;
 
 impl Simulation {
@@ -18,9 +18,14 @@ impl Simulation {
         short: &NeighborList,
         dt: f64,
         ppe: SolveStats,
+        largest_move: f64,
     ) -> Result<StepReport, SimError> {
         self.time += dt;
         self.step_count += 1;
+        self.largest_move = self.largest_move.max(largest_move);
+        if largest_move > 0.5 * self.time_params.skin() {
+            self.skin_overruns += 1;
+        }
         // Speeds for the next step: spray that had no neighbour within the short
         // radius at the start of this step is limited by `courant_isolated` only
         // (measured before `check_state` may remove particles and shift indices).
@@ -33,6 +38,7 @@ impl Simulation {
             ppe,
             surface_count: self.particles.free_surface.iter().filter(|&&s| s).count(),
             max_speed,
+            largest_move,
         })
     }
 
@@ -143,4 +149,21 @@ impl Simulation {
         }
         Ok(())
     }
+}
+
+/// The largest distance a fluid particle moved from `start` (r^k) to
+/// `predicted` (r*), in its own spacings. Every stage from the collision to the
+/// pressure gradient reads the step's one neighbour list at r*, and it misses
+/// no pair there while this stays within half its skin: then no two particles
+/// closed in by more than the skin. (The shift, at r^{k+1}, reads it too; a
+/// particle that the pressure accelerates in the step goes further by then,
+/// docs/PERFORMANCE.md, "The neighbour skin".)
+pub(super) fn largest_move(start: &[[f64; 2]], predicted: &[[f64; 2]], p: &Particles) -> f64 {
+    (0..p.len())
+        .filter(|&i| p.kind[i] == Kind::Fluid)
+        .map(|i| {
+            let d = [predicted[i][0] - start[i][0], predicted[i][1] - start[i][1]];
+            d[0].hypot(d[1]) / p.spacing[i]
+        })
+        .fold(0.0, f64::max)
 }

@@ -22,7 +22,7 @@ impl StepInputs<'_> {
             &mut s.grad,
             &s.pos_star,
             &s.pressure,
-            self.short(),
+            self.at_star(),
             &self.pairs,
             self.solver.gradient,
             |i| self.is_fluid(i),
@@ -36,7 +36,7 @@ impl StepInputs<'_> {
             inverse_moment_matrices_into(
                 &mut s.grad_inverse,
                 &s.pos_star,
-                self.short(),
+                self.at_star(),
                 &self.pairs,
                 self.solver.correction_min_eigenvalue,
                 |i| self.is_fluid(i) && !s.free_surface[i],

@@ -22,8 +22,9 @@
 //!   because the pressure must correct the motion that was predicted;
 //! - the pressure gradient at r*, the configuration the pressure was solved on.
 //!
-//! One neighbour list, built at r^k with a skin of half a spacing, serves the whole
-//! step: with C ≤ 0.2 no pair closes in by more than 0.4 L in one step.
+//! One neighbour list, built at r^k with a skin of 2C + 0.1 spacings (half a
+//! spacing at C = 0.2), serves the whole step: no pair closes in by more than
+//! 2C·L in one step.
 //!
 //! The stages read the state through [`StepInputs`] and write their results into
 //! the [`StepScratch`] buffers, which the simulation keeps from step to step.
@@ -47,6 +48,7 @@ use crate::params::{Physics, SolverParams, TimeParams};
 use crate::particles::{Kind, Particles};
 use crate::pressure::{PpeSystem, SolveStats};
 use crate::resolution::{Pairs, Resolution, MAX_SIZES};
+use clock::largest_move;
 use correct::{correct, keep_step_fields, shift};
 pub use kept_preconditioner::KeptHierarchy;
 use kept_preconditioner::KeptPreconditioner;
@@ -78,6 +80,11 @@ pub struct StepReport {
     pub surface_count: usize,
     /// Largest fluid speed after the step [m/s].
     pub max_speed: f64,
+    /// Largest distance a fluid particle moved from r^k to r* in the step, in
+    /// its own spacings (clock.rs, `largest_move`). Above half the neighbour lists' skin
+    /// ([`TimeParams::skin`]) a pair that came within range may have been
+    /// missed: the step counts it in [`Simulation::skin_overruns`].
+    pub largest_move: f64,
 }
 
 /// A running simulation: the particle state, the parameters and the clock.
@@ -107,6 +114,12 @@ pub struct Simulation {
     pub timers: PhaseTimes,
     /// Fluid particles removed for leaving the domain (`LeavePolicy::Remove`).
     pub removed: usize,
+    /// The largest [`StepReport::largest_move`] so far, in spacings.
+    pub largest_move: f64,
+    /// Steps so far in which a particle moved more than half the neighbour
+    /// lists' skin ([`TimeParams::skin`]): a sign that `time.courant` is too
+    /// large for the flow.
+    pub skin_overruns: u64,
     /// The step's working buffers: no state (each step overwrites what it reads),
     /// so checkpoints leave them out and a clone starts with empty ones.
     scratch: StepScratch,
@@ -135,9 +148,17 @@ impl StepInputs<'_> {
         self.particles.kind[i] == Kind::Fluid
     }
 
-    /// The list within r_e (and the stabilisers' ranges).
+    /// The list within r_e (and the stabilisers' ranges) plus the skin, built
+    /// at r^k: for the stages at r^k and the shift at r^{k+1}.
     fn short(&self) -> &NeighborList {
         self.lists.short()
+    }
+
+    /// The pairs of [`Self::short`] within r_e (and the stabilisers' ranges) at
+    /// r*, for the stages at r*; [`Self::short`] itself before the collision
+    /// has fixed r*.
+    fn at_star(&self) -> &NeighborList {
+        self.lists.at_star()
     }
 
     /// The list within r_e,lap.
@@ -220,6 +241,8 @@ impl Simulation {
             dt_max,
             timers: PhaseTimes::default(),
             removed: 0,
+            largest_move: 0.0,
+            skin_overruns: 0,
             scratch: StepScratch::default(),
             lists: NeighbourLists::default(),
             system: PpeSystem::default(),
@@ -294,6 +317,7 @@ impl Simulation {
         t: &mut PhaseTimes,
     ) -> Result<StepReport, SimError> {
         let dt = self.dt;
+        s.pos_k.clone_from(&self.particles.pos);
         let class = time_phase(&mut t.neighbor_search, || {
             let class = self.resolution.classify(&self.particles.spacing);
             find_neighbours(
@@ -303,8 +327,26 @@ impl Simulation {
                 &class,
                 &self.resolution,
                 &self.solver,
+                self.time_params.skin(),
             );
             class
+        });
+        time_phase(&mut t.other, || {
+            let step = StepInputs {
+                particles: &self.particles,
+                physics: &self.physics,
+                solver: &self.solver,
+                pairs: self.resolution.bind(&class),
+                lists,
+                dt,
+            };
+            step.predict(s);
+            step.collide(s);
+        });
+        // The short list's pairs within range at r*, for every stage from here
+        // to the pressure gradient.
+        time_phase(&mut t.neighbor_search, || {
+            lists.filter_at_star(&s.pos_star, &class, &self.resolution, &self.solver)
         });
         let lists: &NeighbourLists = lists;
         let step = StepInputs {
@@ -315,10 +357,6 @@ impl Simulation {
             lists,
             dt,
         };
-        time_phase(&mut t.other, || {
-            step.predict(s);
-            step.collide(s);
-        });
         time_phase(&mut t.ppe_assembly, || {
             step.free_surface(s);
             step.ppe_source(s);
@@ -351,7 +389,8 @@ impl Simulation {
                 dt,
             );
             keep_step_fields(&mut self.particles, s);
-            self.advance_clock(lists.short(), dt, ppe)
+            let moved = largest_move(&s.pos_k, &s.pos_star, &self.particles);
+            self.advance_clock(lists.short(), dt, ppe, moved)
         })
     }
 }

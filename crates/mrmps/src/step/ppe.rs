@@ -22,8 +22,8 @@ impl StepInputs<'_> {
     /// number-density bounds of eq. 12). Dummies are never surface.
     pub(super) fn free_surface(&self, s: &mut StepScratch) {
         let p = self.particles;
-        number_density_into(&mut s.n_star, &s.pos_star, self.short(), &self.pairs);
-        asymmetry_into(&mut s.asymmetry, &s.pos_star, self.short(), &self.pairs);
+        number_density_into(&mut s.n_star, &s.pos_star, self.at_star(), &self.pairs);
+        asymmetry_into(&mut s.asymmetry, &s.pos_star, self.at_star(), &self.pairs);
         let test = self.surface_test();
         s.free_surface.clear();
         s.free_surface.extend((0..p.len()).map(|i| {
@@ -58,7 +58,7 @@ impl StepInputs<'_> {
         let near_gamma = self.solver.gamma_near_surface;
         let band = near_gamma != self.solver.gamma;
         if self.solver.clamp_negative_pressure || band {
-            let (pos, list) = (&s.pos_star, self.short());
+            let (pos, list) = (&s.pos_star, self.at_star());
             near_surface_into(&mut s.near_surface, pos, list, &self.pairs, &s.free_surface);
         }
         s.source.clear();
@@ -135,13 +135,13 @@ impl StepInputs<'_> {
                     &s.wall_normals,
                     &s.pos_star,
                     &s.vel_star,
-                    self.short(),
+                    self.at_star(),
                     &self.pairs,
                 );
                 &s.vel_divergence
             }
         };
-        let (pos, list, pairs) = (&s.pos_star, self.short(), &self.pairs);
+        let (pos, list, pairs) = (&s.pos_star, self.at_star(), &self.pairs);
         let method = self.solver.source_divergence;
         // Under free slip the fluid rows read the wall's slip velocity and the
         // wall rows keep u = 0 at the wall (with the slip velocity there too,
@@ -283,7 +283,7 @@ impl StepInputs<'_> {
         let accelerating = self.solver.dummy_pressure == DummyPressure::Accelerating;
         if accelerating {
             let (kind, pos) = (&p.kind, &s.pos_star);
-            let list = self.short();
+            let list = self.at_star();
             fluid_pressure_gradient_into(
                 &mut s.wall_gradient,
                 kind,

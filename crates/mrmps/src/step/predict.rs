@@ -66,7 +66,7 @@ impl StepInputs<'_> {
             pos,
             &self.particles.kind,
             &self.particles.spacing,
-            self.short(),
+            self.at_star(),
             &self.solver.pair_stabilizer,
             g[0].hypot(g[1]),
             &self.pairs,

@@ -12,6 +12,9 @@ use std::fmt;
 /// them out, and a clone starts with empty ones.
 #[derive(Default)]
 pub(super) struct StepScratch {
+    /// The positions r^k at the start of the step, for the check that no
+    /// particle outran the neighbour lists' skin (clock.rs).
+    pub pos_k: Vec<[f64; 2]>,
     /// ∇²u at r^k (eq. 8), fluid particles.
     pub lap_u: Vec<[f64; 2]>,
     /// The predicted velocity u*.

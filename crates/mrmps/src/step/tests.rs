@@ -214,3 +214,72 @@ fn a_clone_steps_like_the_original_and_every_phase_is_timed() {
     assert_eq!(sim.particles.free_surface, copy.particles.free_surface);
     assert!(sim.particles.max_speed() > 0.01, "the column must move");
 }
+
+#[test]
+fn no_particle_outruns_the_neighbour_skin_at_courant_0_3() {
+    // A column released against the right wall of a wider tank: the front runs
+    // at the Courant limit, hits the wall and turns up it. The skin (2C + 0.1)
+    // assumes that no particle moves more than C + 0.05 of its spacings from
+    // r^k to r* (gravity and viscosity add to the speed the step was sized on).
+    let courant = 0.3;
+    let l = 0.025;
+    let mut p = Particles::default();
+    fill_block(
+        &mut p,
+        &FluidBlock {
+            origin: [0.0, 0.0],
+            size: [0.3, 0.4],
+        },
+        l,
+    );
+    add_tank_walls(
+        &mut p,
+        &Tank {
+            width: 0.6,
+            height: 0.6,
+        },
+        l,
+        4,
+    );
+    let time = TimeParams {
+        courant,
+        ..TimeParams::default()
+    };
+    assert_eq!(time.skin(), 0.7);
+    assert_eq!(
+        TimeParams::default().skin(),
+        0.5,
+        "half a spacing at C = 0.2"
+    );
+    let m = 5.0 * l;
+    let domain = [[-m, -m], [0.6 + m, 1.0]];
+    let mut sim = Simulation::new(p, Physics::default(), SolverParams::default(), time, domain)
+        .expect("set-up");
+    let mut largest: f64 = 0.0;
+    while sim.time < 0.5 {
+        let report = sim.step().expect("step");
+        assert!(
+            report.largest_move <= courant + 0.05,
+            "step {}: a particle moved {} spacings",
+            sim.step_count,
+            report.largest_move
+        );
+        largest = largest.max(report.largest_move);
+    }
+    assert_eq!(sim.skin_overruns, 0);
+    assert_eq!(sim.largest_move, largest);
+    // The Courant limit did bind: the check was made on the fastest flow.
+    assert!(largest > 0.9 * courant, "largest move {largest}");
+}
+
+#[test]
+fn a_courant_number_above_one_half_is_refused() {
+    let time = TimeParams {
+        courant: 0.6,
+        ..TimeParams::default()
+    };
+    let issues = time.issues();
+    assert_eq!(issues.len(), 1);
+    assert_eq!(issues[0].key, "time.courant");
+    assert!(issues[0].message.starts_with("0.6: must be at most 0.5"));
+}
