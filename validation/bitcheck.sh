@@ -4,6 +4,7 @@
 # the checkpoint holds wall-clock times and the output path, so it is left out) for A1, A2, the
 # single and the three-size dam break. Run it with two builds and compare:
 #   validation/bitcheck.sh target/release/mrmps > after.txt
+# Arguments after the binary go to every run (e.g. --set solver.ppe_tolerance=1e-8).
 # The hashes of the code before the library-first restructure (commit 9b57237)
 # are in validation/bitcheck_9b57237.txt (docs/PERFORMANCE.md, "Bit identity");
 # those since the kept AMG hierarchy (commit 5bd6a50, `solver.ppe_amg_reuse`
@@ -11,16 +12,20 @@
 # of the defaults of 2026-12-17 (shifting on, `gamma_near_surface = 0`) in
 # validation/bitcheck_19d2f52.txt. The code since then still gives the
 # 5bd6a50 hashes with `--set solver.shifting.enabled=false --set
-# solver.gamma_near_surface=0.01` on every run.
+# solver.gamma_near_surface=0.01` on every run. Since the PPE tolerance became
+# 1e-6 (issue 15) the defaults give validation/bitcheck_tol6.txt, and
+# `--set solver.ppe_tolerance=1e-8` gives the 19d2f52 hashes again.
 set -euo pipefail
 bin=${1:-target/release/mrmps}
+shift || true
+extra=("$@")
 root=$(cd "$(dirname "$0")/.." && pwd)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 run() { # name case end extra...
   local name=$1 case=$2 end=$3; shift 3
   "$bin" run "$root/cases/$case" --out "$work/$name" --end-time "$end" --quiet \
-    --set time.frame_interval=0.05 "$@" >/dev/null
+    --set time.frame_interval=0.05 "$@" ${extra[@]+"${extra[@]}"} >/dev/null
   (cd "$work/$name" && sha256sum timeseries.csv frames/*.vtu | sed "s|^|$name |")
 }
 run a1 hydrostatic_a1.toml 0.2 --spacing-scale 4

@@ -301,7 +301,10 @@ pub struct SolverParams {
     /// Euler, ρκ/Δt² on the PPE diagonal and ρκ/Δt² P^k in the source. A sound
     /// speed c gives κ = 1/(ρc²).
     pub compressibility: f64,
-    /// Relative residual tolerance of the PPE solve.
+    /// Relative residual tolerance ‖b − A x‖/‖b‖ of the PPE solve. 1e-6 since
+    /// issue 15 (1e-8 before): a quarter fewer CG iterations, and the still
+    /// tanks and the dam-break figures within their round-off spread
+    /// (docs/VALIDATION.md, "The PPE tolerance").
     pub ppe_tolerance: f64,
     /// Iteration cap of the PPE solve; reaching it is an error.
     pub ppe_max_iterations: usize,
@@ -346,7 +349,7 @@ impl Default for SolverParams {
             surface_beta_high: 0.97,
             clamp_negative_pressure: true,
             compressibility: 0.0,
-            ppe_tolerance: 1e-8,
+            ppe_tolerance: 1e-6,
             ppe_max_iterations: 20_000,
             ppe_preconditioner: Preconditioner::Amg,
             ppe_amg_reuse: 6,

@@ -661,7 +661,7 @@ fn ppe_tolerance() {
     assert!(tight
         .reports
         .iter()
-        .all(|x| x.ppe.relative_residual <= 1e-8));
+        .all(|x| x.ppe.relative_residual <= 1e-6));
     assert!(differ(&loose, &tight));
 }
 

@@ -163,7 +163,7 @@ pub(super) fn largest_move(start: &[[f64; 2]], predicted: &[[f64; 2]], p: &Parti
         .filter(|&i| p.kind[i] == Kind::Fluid)
         .map(|i| {
             let d = [predicted[i][0] - start[i][0], predicted[i][1] - start[i][1]];
-            d[0].hypot(d[1]) / p.spacing[i]
+            (d[0] * d[0] + d[1] * d[1]).sqrt() / p.spacing[i]
         })
         .fold(0.0, f64::max)
 }
