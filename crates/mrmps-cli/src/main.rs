@@ -363,9 +363,10 @@ fn warn_skin_overruns(dir: &Path) {
     };
     if let Some(check) = summary.neighbour_skin.filter(|c| c.overruns > 0) {
         eprintln!(
-            "warning: in {} steps a particle moved more than half the neighbour lists' skin \
-             ({:.2} of its spacings, skin {:.2}), so a pair may have been missed: lower time.courant or time.dt_max",
-            check.overruns, check.largest_move, check.skin
+            "warning: in {} steps a particle outran the neighbour lists' skin ({:.2} spacings; \
+             largest move {:.2} spacings, {:.2} for isolated spray), so a pair may have been \
+             missed: lower time.courant (or time.courant_isolated, time.dt_max)",
+            check.overruns, check.skin, check.largest_move, check.largest_isolated_move
         );
     }
 }

@@ -130,10 +130,15 @@ pub struct PpeSummary {
 pub struct SkinCheck {
     /// The skin, in spacings (2C + 0.1).
     pub skin: f64,
-    /// The largest distance a fluid particle moved in one step, in spacings.
+    /// The largest distance a fluid particle with neighbours moved in one
+    /// step (r^k to r*), in spacings.
     pub largest_move: f64,
-    /// Steps in which a particle moved more than half the skin (0 in a sound
-    /// run; otherwise lower `time.courant`).
+    /// The same for isolated spray (no neighbour within r_e + the skin).
+    #[serde(default)]
+    pub largest_isolated_move: f64,
+    /// Steps in which a particle with neighbours moved more than half the
+    /// skin, or isolated spray more than the skin (0 in a sound run; otherwise
+    /// lower `time.courant` or `time.courant_isolated`).
     pub overruns: u64,
 }
 

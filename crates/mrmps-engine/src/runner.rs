@@ -727,6 +727,7 @@ impl Runner {
             neighbour_skin: Some(SkinCheck {
                 skin: sim.time_params.skin(),
                 largest_move: sim.largest_move,
+                largest_isolated_move: sim.largest_isolated_move,
                 overruns: sim.skin_overruns,
             }),
             checkpoint_time: self.checkpoint_time,

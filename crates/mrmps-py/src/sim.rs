@@ -45,6 +45,7 @@ fn step_report<'py>(py: Python<'py>, r: &mrmps::step::StepReport) -> PyResult<Bo
     d.set_item("surface_count", r.surface_count)?;
     d.set_item("max_speed", r.max_speed)?;
     d.set_item("largest_move", r.largest_move)?;
+    d.set_item("largest_isolated_move", r.largest_isolated_move)?;
     Ok(d)
 }
 
@@ -60,7 +61,8 @@ impl Simulation {
     ///     what the step did: {'dt': time step taken [s], 'ppe_iterations': int,
     ///     'ppe_residual': relative residual, 'surface_count': free-surface
     ///     particles, 'max_speed': largest fluid speed [m/s], 'largest_move':
-    ///     largest distance a fluid particle moved, in its spacings}.
+    ///     largest distance a fluid particle with neighbours moved, in its
+    ///     spacings, 'largest_isolated_move': the same for isolated spray}.
     ///
     /// Raises:
     ///     SimulationError: the step failed (non-finite values, a particle left the

@@ -104,6 +104,7 @@ def test_simulation_arrays_shapes_dtypes_and_copies(a1_case: mrmps.Case):
         "surface_count",
         "max_speed",
         "largest_move",
+        "largest_isolated_move",
     }
     assert sim.step_count == 1 and sim.time == report["dt"]
     assert set(sim.probes()) == {"p_y0.1", "p_y0.5", "h_x0.5"}

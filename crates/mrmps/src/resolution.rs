@@ -353,7 +353,12 @@ impl<'a> Pairs<'a> {
     /// for (j, i).
     #[inline]
     pub fn ppe_coefficient(&self, i: usize, j: usize, r: f64) -> f64 {
-        let c = self.pair(i, j);
+        self.ppe_coefficient_of(self.pair(i, j), r)
+    }
+
+    /// [`Pairs::ppe_coefficient`] from the pair's constants `c`, already looked up.
+    #[inline]
+    pub fn ppe_coefficient_of(&self, c: &PairConstants, r: f64) -> f64 {
         c.ppe * self.laplacian_weight(r, c.re_lap)
     }
 

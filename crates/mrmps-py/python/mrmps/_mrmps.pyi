@@ -118,7 +118,7 @@ class Simulation:
     """A simulation stepped from Python; arrays are copies (one bulk copy per access)."""
 
     def step(self) -> Dict[str, Any]:
-        """One time step: {'dt', 'ppe_iterations', 'ppe_residual', 'surface_count', 'max_speed', 'largest_move'}."""
+        """One time step: {'dt', 'ppe_iterations', 'ppe_residual', 'surface_count', 'max_speed', 'largest_move', 'largest_isolated_move'}."""
     def advance_to(self, t: float) -> int:
         """Steps until the time reaches t [s]; returns the steps taken."""
     def probes(self) -> Dict[str, float]:

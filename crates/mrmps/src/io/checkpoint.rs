@@ -38,7 +38,8 @@
 //! u64, `unknown_of` and `aggregate` (each a u64 count and u32 values), and the
 //! matrix it was built for: rows u64, entries u64, `row_start` (rows + 1 u64),
 //! `col` (u32), `val` (f64), then (version 4 on) the neighbour-skin check
-//! (`Simulation::skin_overruns` u64, `Simulation::largest_move` f64; 0 for an
+//! (`Simulation::skin_overruns` u64, `Simulation::largest_move` and
+//! `largest_isolated_move` f64; 0 for an
 //! older file). A string is a u64 byte length and UTF-8 bytes.
 //!
 //! A file shorter or longer than its header says is reported as truncated (or
@@ -111,6 +112,8 @@ pub struct SimState {
     pub skin_overruns: u64,
     /// `Simulation::largest_move`.
     pub largest_move: f64,
+    /// `Simulation::largest_isolated_move`.
+    pub largest_isolated_move: f64,
 }
 
 impl SimState {
@@ -135,6 +138,7 @@ impl SimState {
             kept_hierarchy,
             skin_overruns,
             largest_move,
+            largest_isolated_move,
         } = self;
         let number_density = std::mem::take(&mut particles.number_density);
         let mut sim = Simulation::new(particles, physics, solver, time_params, domain)?;
@@ -147,6 +151,7 @@ impl SimState {
         sim.removed = removed;
         sim.skin_overruns = skin_overruns;
         sim.largest_move = largest_move;
+        sim.largest_isolated_move = largest_isolated_move;
         if let Some(kept) = kept_hierarchy {
             sim.restore_kept_hierarchy(kept);
         }
@@ -229,6 +234,7 @@ pub fn encode(sim: &Simulation, case_toml: &str, run_loop: &RunLoopState) -> Vec
     }
     put_u64(&mut w, sim.skin_overruns);
     put_f64(&mut w, sim.largest_move);
+    put_f64(&mut w, sim.largest_isolated_move);
 
     let mut out = Vec::with_capacity(HEADER_LEN + w.len());
     out.extend_from_slice(MAGIC);
@@ -353,10 +359,10 @@ fn decode_payload(r: &mut Reader, version: u32) -> Result<Checkpoint, String> {
     } else {
         None
     };
-    let (skin_overruns, largest_move) = if version >= 4 {
-        (r.u64()?, r.f64()?)
+    let (skin_overruns, largest_move, largest_isolated_move) = if version >= 4 {
+        (r.u64()?, r.f64()?, r.f64()?)
     } else {
-        (0, 0.0)
+        (0, 0.0, 0.0)
     };
     if !r.0.is_empty() {
         return Err(format!("{} unexpected bytes at the end", r.0.len()));
@@ -383,6 +389,7 @@ fn decode_payload(r: &mut Reader, version: u32) -> Result<Checkpoint, String> {
             kept_hierarchy,
             skin_overruns,
             largest_move,
+            largest_isolated_move,
         },
         case_toml,
         run_loop,
@@ -728,7 +735,7 @@ mod tests {
         // 2 file (no kept hierarchy) and a version 3 file (no skin check) are
         // still read. The unstepped column keeps no hierarchy: its version 3
         // payload ends in the flag 0.
-        let payload = &bytes[HEADER_LEN..bytes.len() - 16];
+        let payload = &bytes[HEADER_LEN..bytes.len() - 24];
         assert_eq!(payload.last(), Some(&0));
         let older = |version: u32, body: &[u8]| {
             let mut file = Vec::new();

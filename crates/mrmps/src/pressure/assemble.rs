@@ -13,7 +13,6 @@
 //! size s = 1.
 
 use crate::neighbors::NeighborList;
-use crate::operators::offset;
 use crate::particles::Kind;
 use crate::resolution::Pairs;
 use rayon::prelude::*;
@@ -102,10 +101,16 @@ pub fn assemble_ppe_into(
     // over the neighbour list, then the blocks are joined in order. Each row
     // holds its diagonal first, then its neighbours in list order.
     let pairs = &c.pairs;
-    let couples = |i: usize, j: usize| {
+    // The coefficient a_ij of a pair within r_e,lap,ij that is not a dummy (its
+    // distance computed once), or `None`.
+    let coupling = |i: usize, j: usize| {
+        if kind[j] == Kind::Dummy {
+            return None;
+        }
         let d = [pos[j][0] - pos[i][0], pos[j][1] - pos[i][1]];
-        let re = pairs.pair(i, j).re_lap;
-        kind[j] != Kind::Dummy && d[0] * d[0] + d[1] * d[1] < re * re
+        let d2 = d[0] * d[0] + d[1] * d[1];
+        let pair = pairs.pair(i, j);
+        (d2 < pair.re_lap * pair.re_lap).then(|| pairs.ppe_coefficient_of(pair, d2.sqrt()))
     };
     blocks.resize_with(
         particle_of.len().div_ceil(ROWS_PER_CHUNK),
@@ -124,10 +129,9 @@ pub fn assemble_ppe_into(
             let mut diag = pairs.row_scale(i) * c.compressibility_diagonal;
             for &j in list.of(i) {
                 let j = j as usize;
-                if !couples(i, j) {
+                let Some(a) = coupling(i, j) else {
                     continue;
-                }
-                let a = pairs.ppe_coefficient(i, j, offset(pos, i, j).1);
+                };
                 diag += a;
                 let u = unknown_of[j];
                 if u != u32::MAX {

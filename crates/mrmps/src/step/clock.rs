@@ -18,12 +18,14 @@ impl Simulation {
         short: &NeighborList,
         dt: f64,
         ppe: SolveStats,
-        largest_move: f64,
+        moved: Moves,
     ) -> Result<StepReport, SimError> {
         self.time += dt;
         self.step_count += 1;
-        self.largest_move = self.largest_move.max(largest_move);
-        if largest_move > 0.5 * self.time_params.skin() {
+        self.largest_move = self.largest_move.max(moved.bulk);
+        self.largest_isolated_move = self.largest_isolated_move.max(moved.isolated);
+        let skin = self.time_params.skin();
+        if moved.bulk > 0.5 * skin || moved.isolated > skin {
             self.skin_overruns += 1;
         }
         // Speeds for the next step: spray that had no neighbour within the short
@@ -38,7 +40,8 @@ impl Simulation {
             ppe,
             surface_count: self.particles.free_surface.iter().filter(|&&s| s).count(),
             max_speed,
-            largest_move,
+            largest_move: moved.bulk,
+            largest_isolated_move: moved.isolated,
         })
     }
 
@@ -151,19 +154,47 @@ impl Simulation {
     }
 }
 
-/// The largest distance a fluid particle moved from `start` (r^k) to
-/// `predicted` (r*), in its own spacings. Every stage from the collision to the
+/// The largest distance a fluid particle moved in the step, in its own spacings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Moves {
+    /// Over the particles with a neighbour in the short list at r^k.
+    pub bulk: f64,
+    /// Over the isolated ones (spray, `time.courant_isolated`).
+    pub isolated: f64,
+}
+
+/// The largest distances fluid particles moved from `start` (r^k) to
+/// `predicted` (r*), in their own spacings, for the particles with a neighbour
+/// in `short` and for the isolated ones. Every stage from the collision to the
 /// pressure gradient reads the step's one neighbour list at r*, and it misses
-/// no pair there while this stays within half its skin: then no two particles
-/// closed in by more than the skin. (The shift, at r^{k+1}, reads it too; a
-/// particle that the pressure accelerates in the step goes further by then,
-/// docs/PERFORMANCE.md, "The neighbour skin".)
-pub(super) fn largest_move(start: &[[f64; 2]], predicted: &[[f64; 2]], p: &Particles) -> f64 {
-    (0..p.len())
-        .filter(|&i| p.kind[i] == Kind::Fluid)
-        .map(|i| {
-            let d = [predicted[i][0] - start[i][0], predicted[i][1] - start[i][1]];
-            (d[0] * d[0] + d[1] * d[1]).sqrt() / p.spacing[i]
-        })
-        .fold(0.0, f64::max)
+/// no pair there while the bulk moves stay within half its skin (no two
+/// particles then closed in by more than the skin) and isolated spray within
+/// the skin (the rule of `time.courant_isolated`, which assumes the particle
+/// it meets has not moved). The shift, at r^{k+1}, reads the list too; a
+/// particle that the pressure accelerates in the step goes further by then
+/// (docs/PERFORMANCE.md, "Speed, round two, second session").
+pub(super) fn largest_moves(
+    start: &[[f64; 2]],
+    predicted: &[[f64; 2]],
+    p: &Particles,
+    short: &NeighborList,
+) -> Moves {
+    let mut moved = Moves {
+        bulk: 0.0,
+        isolated: 0.0,
+    };
+    for i in 0..p.len() {
+        if p.kind[i] != Kind::Fluid {
+            continue;
+        }
+        let d = [predicted[i][0] - start[i][0], predicted[i][1] - start[i][1]];
+        let m = (d[0] * d[0] + d[1] * d[1]).sqrt() / p.spacing[i];
+        let largest = if short.of(i).is_empty() {
+            &mut moved.isolated
+        } else {
+            &mut moved.bulk
+        };
+        *largest = largest.max(m);
+    }
+    moved
 }

@@ -48,7 +48,7 @@ use crate::params::{Physics, SolverParams, TimeParams};
 use crate::particles::{Kind, Particles};
 use crate::pressure::{PpeSystem, SolveStats};
 use crate::resolution::{Pairs, Resolution, MAX_SIZES};
-use clock::largest_move;
+use clock::largest_moves;
 use correct::{correct, keep_step_fields, shift};
 pub use kept_preconditioner::KeptHierarchy;
 use kept_preconditioner::KeptPreconditioner;
@@ -80,11 +80,15 @@ pub struct StepReport {
     pub surface_count: usize,
     /// Largest fluid speed after the step [m/s].
     pub max_speed: f64,
-    /// Largest distance a fluid particle moved from r^k to r* in the step, in
-    /// its own spacings (clock.rs, `largest_move`). Above half the neighbour lists' skin
-    /// ([`TimeParams::skin`]) a pair that came within range may have been
-    /// missed: the step counts it in [`Simulation::skin_overruns`].
+    /// Largest distance a fluid particle with a neighbour moved from r^k to r*
+    /// in the step, in its own spacings (clock.rs, `largest_moves`). Above half
+    /// the neighbour lists' skin ([`TimeParams::skin`]) a pair that came within
+    /// range may have been missed: the step counts it in
+    /// [`Simulation::skin_overruns`].
     pub largest_move: f64,
+    /// The same over isolated spray (no neighbour in the short list at r^k),
+    /// which may cross up to the whole skin (`time.courant_isolated`).
+    pub largest_isolated_move: f64,
 }
 
 /// A running simulation: the particle state, the parameters and the clock.
@@ -116,8 +120,11 @@ pub struct Simulation {
     pub removed: usize,
     /// The largest [`StepReport::largest_move`] so far, in spacings.
     pub largest_move: f64,
-    /// Steps so far in which a particle moved more than half the neighbour
-    /// lists' skin ([`TimeParams::skin`]): a sign that `time.courant` is too
+    /// The largest [`StepReport::largest_isolated_move`] so far, in spacings.
+    pub largest_isolated_move: f64,
+    /// Steps so far in which a particle with neighbours moved more than half
+    /// the neighbour lists' skin ([`TimeParams::skin`]), or isolated spray more
+    /// than the skin: a sign that `time.courant` (or `courant_isolated`) is too
     /// large for the flow.
     pub skin_overruns: u64,
     /// The step's working buffers: no state (each step overwrites what it reads),
@@ -242,6 +249,7 @@ impl Simulation {
             timers: PhaseTimes::default(),
             removed: 0,
             largest_move: 0.0,
+            largest_isolated_move: 0.0,
             skin_overruns: 0,
             scratch: StepScratch::default(),
             lists: NeighbourLists::default(),
@@ -389,7 +397,7 @@ impl Simulation {
                 dt,
             );
             keep_step_fields(&mut self.particles, s);
-            let moved = largest_move(&s.pos_k, &s.pos_star, &self.particles);
+            let moved = largest_moves(&s.pos_k, &s.pos_star, &self.particles, lists.short());
             self.advance_clock(lists.short(), dt, ppe, moved)
         })
     }

@@ -283,3 +283,39 @@ fn a_courant_number_above_one_half_is_refused() {
     assert_eq!(issues[0].key, "time.courant");
     assert!(issues[0].message.starts_with("0.6: must be at most 0.5"));
 }
+
+#[test]
+fn isolated_spray_is_measured_apart_from_the_bulk() {
+    // Still water and one drop falling at 2 m/s, four spacings above the surface
+    // (beyond r_e plus the skin): the drop's move is the isolated one.
+    let mut sim = tank(
+        0.3,
+        0.6,
+        1.0,
+        |p| {
+            p.push([0.15, 0.5], Kind::Fluid, L);
+            let drop = p.len() - 1;
+            p.vel[drop] = [0.0, -2.0];
+        },
+        SolverParams::default(),
+        TimeParams {
+            dt_max: Some(2e-3),
+            ..TimeParams::default()
+        },
+    );
+    let report = sim.step().expect("step");
+    // Δt = 2 ms (dt_max): the drop falls 2 m/s · 2 ms plus g Δt² = 0.0040 m.
+    let want = (2.0 * 2e-3 + 9.81 * 2e-3 * 2e-3) / L;
+    assert!(
+        (report.largest_isolated_move - want).abs() < 1e-6 * want,
+        "{} against {want}",
+        report.largest_isolated_move
+    );
+    assert!(
+        report.largest_move < 0.01,
+        "still water: {}",
+        report.largest_move
+    );
+    assert_eq!(sim.largest_isolated_move, report.largest_isolated_move);
+    assert_eq!(sim.skin_overruns, 0);
+}
