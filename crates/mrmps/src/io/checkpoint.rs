@@ -39,7 +39,8 @@
 //! matrix it was built for: rows u64, entries u64, `row_start` (rows + 1 u64),
 //! `col` (u32), `val` (f64), then (version 4 on) the neighbour-skin check
 //! (`Simulation::skin_overruns` u64, `Simulation::largest_move` and
-//! `largest_isolated_move` f64; 0 for an
+//! `largest_isolated_move` f64, `sized_isolated` as a u64 count and u8 0/1
+//! flags; 0 and none for an
 //! older file). A string is a u64 byte length and UTF-8 bytes.
 //!
 //! A file shorter or longer than its header says is reported as truncated (or
@@ -114,6 +115,8 @@ pub struct SimState {
     pub largest_move: f64,
     /// `Simulation::largest_isolated_move`.
     pub largest_isolated_move: f64,
+    /// `Simulation::sized_isolated`.
+    pub sized_isolated: Vec<bool>,
 }
 
 impl SimState {
@@ -139,6 +142,7 @@ impl SimState {
             skin_overruns,
             largest_move,
             largest_isolated_move,
+            sized_isolated,
         } = self;
         let number_density = std::mem::take(&mut particles.number_density);
         let mut sim = Simulation::new(particles, physics, solver, time_params, domain)?;
@@ -152,6 +156,7 @@ impl SimState {
         sim.skin_overruns = skin_overruns;
         sim.largest_move = largest_move;
         sim.largest_isolated_move = largest_isolated_move;
+        sim.sized_isolated = sized_isolated;
         if let Some(kept) = kept_hierarchy {
             sim.restore_kept_hierarchy(kept);
         }
@@ -235,6 +240,8 @@ pub fn encode(sim: &Simulation, case_toml: &str, run_loop: &RunLoopState) -> Vec
     put_u64(&mut w, sim.skin_overruns);
     put_f64(&mut w, sim.largest_move);
     put_f64(&mut w, sim.largest_isolated_move);
+    put_u64(&mut w, sim.sized_isolated.len() as u64);
+    w.extend(sim.sized_isolated.iter().map(|&s| u8::from(s)));
 
     let mut out = Vec::with_capacity(HEADER_LEN + w.len());
     out.extend_from_slice(MAGIC);
@@ -359,10 +366,21 @@ fn decode_payload(r: &mut Reader, version: u32) -> Result<Checkpoint, String> {
     } else {
         None
     };
-    let (skin_overruns, largest_move, largest_isolated_move) = if version >= 4 {
-        (r.u64()?, r.f64()?, r.f64()?)
+    let (skin_overruns, largest_move, largest_isolated_move, sized_isolated) = if version >= 4 {
+        let (o, m, mi) = (r.u64()?, r.f64()?, r.f64()?);
+        let count = r.count(1)?;
+        let flags = r
+            .take(count)?
+            .iter()
+            .map(|&b| match b {
+                0 => Ok(false),
+                1 => Ok(true),
+                other => Err(format!("invalid isolated-spray flag {other}")),
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        (o, m, mi, flags)
     } else {
-        (0, 0.0, 0.0)
+        (0, 0.0, 0.0, Vec::new())
     };
     if !r.0.is_empty() {
         return Err(format!("{} unexpected bytes at the end", r.0.len()));
@@ -390,6 +408,7 @@ fn decode_payload(r: &mut Reader, version: u32) -> Result<Checkpoint, String> {
             skin_overruns,
             largest_move,
             largest_isolated_move,
+            sized_isolated,
         },
         case_toml,
         run_loop,
@@ -601,6 +620,7 @@ mod tests {
         assert_eq!(a.step_count, b.step_count);
         assert_eq!(a.removed, b.removed, "removed");
         assert_eq!(a.skin_overruns, b.skin_overruns, "skin overruns");
+        assert_eq!(a.sized_isolated, b.sized_isolated, "isolated flags");
         assert_eq!(
             a.largest_move.to_bits(),
             b.largest_move.to_bits(),
@@ -735,7 +755,8 @@ mod tests {
         // 2 file (no kept hierarchy) and a version 3 file (no skin check) are
         // still read. The unstepped column keeps no hierarchy: its version 3
         // payload ends in the flag 0.
-        let payload = &bytes[HEADER_LEN..bytes.len() - 24];
+        // (Version 4 adds 32 bytes here: three numbers and an empty flag list.)
+        let payload = &bytes[HEADER_LEN..bytes.len() - 32];
         assert_eq!(payload.last(), Some(&0));
         let older = |version: u32, body: &[u8]| {
             let mut file = Vec::new();

@@ -32,6 +32,10 @@ impl Simulation {
         // radius at the start of this step is limited by `courant_isolated` only
         // (measured before `check_state` may remove particles and shift indices).
         let (bulk_speed, isolated_speed) = self.max_speeds(short);
+        // The same sorting, kept for the next step's check of its moves.
+        self.sized_isolated.clear();
+        self.sized_isolated
+            .extend((0..self.particles.len()).map(|i| short.of(i).is_empty()));
         self.check_state()?;
         let max_speed = bulk_speed.max(isolated_speed);
         self.dt = self.next_dt(bulk_speed, isolated_speed)?;
@@ -148,6 +152,9 @@ impl Simulation {
                 keep[i] = false;
             }
             self.particles.retain(&keep);
+            let mut flag = keep.iter();
+            self.sized_isolated
+                .retain(|_| *flag.next().unwrap_or(&true));
             self.removed += leaving.len();
         }
         Ok(())
@@ -164,8 +171,9 @@ pub(super) struct Moves {
 }
 
 /// The largest distances fluid particles moved from `start` (r^k) to
-/// `predicted` (r*), in their own spacings, for the particles with a neighbour
-/// in `short` and for the isolated ones. Every stage from the collision to the
+/// `predicted` (r*), in their own spacings, for the bulk and for the isolated
+/// particles as the step was sized (`sized_isolated`, from the last step's
+/// list: [`Simulation::sized_isolated`]; all bulk when it does not match). Every stage from the collision to the
 /// pressure gradient reads the step's one neighbour list at r*, and it misses
 /// no pair there while the bulk moves stay within half its skin (no two
 /// particles then closed in by more than the skin) and isolated spray within
@@ -177,7 +185,7 @@ pub(super) fn largest_moves(
     start: &[[f64; 2]],
     predicted: &[[f64; 2]],
     p: &Particles,
-    short: &NeighborList,
+    sized_isolated: &[bool],
 ) -> Moves {
     let mut moved = Moves {
         bulk: 0.0,
@@ -189,7 +197,8 @@ pub(super) fn largest_moves(
         }
         let d = [predicted[i][0] - start[i][0], predicted[i][1] - start[i][1]];
         let m = (d[0] * d[0] + d[1] * d[1]).sqrt() / p.spacing[i];
-        let largest = if short.of(i).is_empty() {
+        let isolated = sized_isolated.len() == p.len() && sized_isolated[i];
+        let largest = if isolated {
             &mut moved.isolated
         } else {
             &mut moved.bulk

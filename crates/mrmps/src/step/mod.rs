@@ -86,8 +86,9 @@ pub struct StepReport {
     /// range may have been missed: the step counts it in
     /// [`Simulation::skin_overruns`].
     pub largest_move: f64,
-    /// The same over isolated spray (no neighbour in the short list at r^k),
-    /// which may cross up to the whole skin (`time.courant_isolated`).
+    /// The same over isolated spray (no neighbour in the short list at r^k of
+    /// the step before, which sized this one by `time.courant_isolated`): it may
+    /// cross up to the whole skin.
     pub largest_isolated_move: f64,
 }
 
@@ -122,6 +123,10 @@ pub struct Simulation {
     pub largest_move: f64,
     /// The largest [`StepReport::largest_isolated_move`] so far, in spacings.
     pub largest_isolated_move: f64,
+    /// Which fluid particles the last step found isolated (no neighbour in its
+    /// short list at r^k): they size the next step by `courant_isolated`, so its
+    /// check judges their moves against the whole skin (clock.rs).
+    pub sized_isolated: Vec<bool>,
     /// Steps so far in which a particle with neighbours moved more than half
     /// the neighbour lists' skin ([`TimeParams::skin`]), or isolated spray more
     /// than the skin: a sign that `time.courant` (or `courant_isolated`) is too
@@ -250,6 +255,7 @@ impl Simulation {
             removed: 0,
             largest_move: 0.0,
             largest_isolated_move: 0.0,
+            sized_isolated: Vec::new(),
             skin_overruns: 0,
             scratch: StepScratch::default(),
             lists: NeighbourLists::default(),
@@ -397,7 +403,7 @@ impl Simulation {
                 dt,
             );
             keep_step_fields(&mut self.particles, s);
-            let moved = largest_moves(&s.pos_k, &s.pos_star, &self.particles, lists.short());
+            let moved = largest_moves(&s.pos_k, &s.pos_star, &self.particles, &self.sized_isolated);
             self.advance_clock(lists.short(), dt, ppe, moved)
         })
     }

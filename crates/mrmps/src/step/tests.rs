@@ -303,9 +303,17 @@ fn isolated_spray_is_measured_apart_from_the_bulk() {
             ..TimeParams::default()
         },
     );
+    // The first step finds the drop isolated; the second, sized with it as
+    // spray, judges its move as spray.
+    let first = sim.step().expect("step");
+    assert_eq!(
+        first.largest_isolated_move, 0.0,
+        "no step has sized this one"
+    );
+    assert_eq!(sim.sized_isolated.iter().filter(|&&s| s).count(), 1);
     let report = sim.step().expect("step");
-    // Δt = 2 ms (dt_max): the drop falls 2 m/s · 2 ms plus g Δt² = 0.0040 m.
-    let want = (2.0 * 2e-3 + 9.81 * 2e-3 * 2e-3) / L;
+    // Δt = 2 ms (dt_max): u* = 2 m/s + 2 g Δt after two steps of gravity.
+    let want = 2e-3 * (2.0 + 2.0 * 9.81 * 2e-3) / L;
     assert!(
         (report.largest_isolated_move - want).abs() < 1e-6 * want,
         "{} against {want}",
