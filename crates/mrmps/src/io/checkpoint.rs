@@ -341,15 +341,7 @@ fn decode_payload(r: &mut Reader, version: u32) -> Result<Checkpoint, String> {
         return Err(format!("wall reference {w} out of range ({n} particles)"));
     }
     let number_density = r.f64s(n)?;
-    let free_surface = r
-        .take(n)?
-        .iter()
-        .map(|&b| match b {
-            0 => Ok(false),
-            1 => Ok(true),
-            other => Err(format!("invalid free-surface flag {other}")),
-        })
-        .collect::<Result<Vec<_>, _>>()?;
+    let free_surface = r.flags(n, "free-surface")?;
     let case_toml = r.string()?;
     let run_loop = RunLoopState {
         next_row: r.f64()?,
@@ -369,16 +361,7 @@ fn decode_payload(r: &mut Reader, version: u32) -> Result<Checkpoint, String> {
     let (skin_overruns, largest_move, largest_isolated_move, sized_isolated) = if version >= 4 {
         let (o, m, mi) = (r.u64()?, r.f64()?, r.f64()?);
         let count = r.count(1)?;
-        let flags = r
-            .take(count)?
-            .iter()
-            .map(|&b| match b {
-                0 => Ok(false),
-                1 => Ok(true),
-                other => Err(format!("invalid isolated-spray flag {other}")),
-            })
-            .collect::<Result<Vec<_>, _>>()?;
-        (o, m, mi, flags)
+        (o, m, mi, r.flags(count, "isolated-spray")?)
     } else {
         (0, 0.0, 0.0, Vec::new())
     };
@@ -531,6 +514,18 @@ impl<'a> Reader<'a> {
 
     /// A u64 count of values of `size` bytes each, refused when the payload
     /// cannot hold them (before anything is allocated for them).
+    /// `n` booleans stored as u8 0/1; `what` names them in the error.
+    fn flags(&mut self, n: usize, what: &str) -> Result<Vec<bool>, String> {
+        self.take(n)?
+            .iter()
+            .map(|&b| match b {
+                0 => Ok(false),
+                1 => Ok(true),
+                other => Err(format!("invalid {what} flag {other}")),
+            })
+            .collect()
+    }
+
     fn count(&mut self, size: usize) -> Result<usize, String> {
         let n = usize::try_from(self.u64()?).map_err(|_| "count too large".to_string())?;
         if n.checked_mul(size).is_none_or(|b| b > self.0.len()) {
@@ -553,7 +548,6 @@ impl<'a> Reader<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::{add_tank_walls, fill_block, FluidBlock, Tank};
     use crate::io::test_util::TempDir;
 
     /// A collapsing column (0.3 m × 0.4 m in a 0.6 m tank, L = 0.05 m), so that
@@ -564,37 +558,11 @@ mod tests {
 
     /// The column of [`small_dam_break`] at spacing `l` with `solver`.
     fn dam_break_at(l: f64, solver: SolverParams) -> Simulation {
-        let mut p = Particles::default();
-        fill_block(
-            &mut p,
-            &FluidBlock {
-                origin: [0.0, 0.0],
-                size: [0.3, 0.4],
-            },
-            l,
-        );
-        add_tank_walls(
-            &mut p,
-            &Tank {
-                width: 0.6,
-                height: 0.6,
-            },
-            l,
-            4,
-        );
         let time = TimeParams {
             dt_max: Some(2e-3),
             ..TimeParams::default()
         };
-        let m = 5.0 * l;
-        Simulation::new(
-            p,
-            Physics::default(),
-            solver,
-            time,
-            [[-m, -m], [0.6 + m, 1.2]],
-        )
-        .expect("set-up")
+        crate::step::tests::dam_break_column(l, solver, time)
     }
 
     fn assert_same_bits(a: &Simulation, b: &Simulation) {

@@ -31,11 +31,11 @@ impl Simulation {
         // Speeds for the next step: spray that had no neighbour within the short
         // radius at the start of this step is limited by `courant_isolated` only
         // (measured before `check_state` may remove particles and shift indices).
-        let (bulk_speed, isolated_speed) = self.max_speeds(short);
-        // The same sorting, kept for the next step's check of its moves.
+        // The sorting is kept for the next step's check of its moves.
         self.sized_isolated.clear();
         self.sized_isolated
             .extend((0..self.particles.len()).map(|i| short.of(i).is_empty()));
+        let (bulk_speed, isolated_speed) = self.max_speeds();
         self.check_state()?;
         let max_speed = bulk_speed.max(isolated_speed);
         self.dt = self.next_dt(bulk_speed, isolated_speed)?;
@@ -49,10 +49,10 @@ impl Simulation {
         })
     }
 
-    /// Largest fluid speed among the particles with a neighbour in `short` and
-    /// among those without (isolated spray); with `courant_spacing = Own` each
+    /// Largest fluid speed among the particles with a neighbour in the step's
+    /// short list and among those without (`sized_isolated`: spray); with `courant_spacing = Own` each
     /// speed is scaled by L_min/L_i first.
-    fn max_speeds(&self, short: &NeighborList) -> (f64, f64) {
+    fn max_speeds(&self) -> (f64, f64) {
         let p = &self.particles;
         let own = self.time_params.courant_spacing == CourantSpacing::Own
             && !self.resolution.is_uniform();
@@ -67,10 +67,10 @@ impl Simulation {
                 // moves its own.
                 u *= self.min_spacing() / p.spacing[i];
             }
-            if !short.of(i).is_empty() {
-                bulk = bulk.max(u);
-            } else {
+            if self.sized_isolated[i] {
                 isolated = isolated.max(u);
+            } else {
+                bulk = bulk.max(u);
             }
         }
         (bulk, isolated)

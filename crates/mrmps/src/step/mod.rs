@@ -39,7 +39,7 @@ mod scratch;
 mod timing;
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;
 
 use crate::error::SimError;
 use crate::neighbors::{self, NeighborList};

@@ -48,6 +48,38 @@ fn tank(
     .unwrap()
 }
 
+/// A column 0.3 m wide and 0.4 m high at the left of a tank 0.6 m wide and
+/// high (4 dummy layers), at spacing `l`; the domain reaches up to 1.2 m.
+pub(crate) fn dam_break_column(l: f64, solver: SolverParams, time: TimeParams) -> Simulation {
+    let mut p = Particles::default();
+    fill_block(
+        &mut p,
+        &FluidBlock {
+            origin: [0.0, 0.0],
+            size: [0.3, 0.4],
+        },
+        l,
+    );
+    add_tank_walls(
+        &mut p,
+        &Tank {
+            width: 0.6,
+            height: 0.6,
+        },
+        l,
+        4,
+    );
+    let m = 5.0 * l;
+    Simulation::new(
+        p,
+        Physics::default(),
+        solver,
+        time,
+        [[-m, -m], [0.6 + m, 1.2]],
+    )
+    .expect("set-up")
+}
+
 /// A small still tank with one extra fluid particle far above the domain.
 fn tank_with_a_stray_particle(on_leave: LeavePolicy) -> Simulation {
     tank(
@@ -222,25 +254,6 @@ fn no_particle_outruns_the_neighbour_skin_at_courant_0_3() {
     // assumes that no particle moves more than C + 0.05 of its spacings from
     // r^k to r* (gravity and viscosity add to the speed the step was sized on).
     let courant = 0.3;
-    let l = 0.025;
-    let mut p = Particles::default();
-    fill_block(
-        &mut p,
-        &FluidBlock {
-            origin: [0.0, 0.0],
-            size: [0.3, 0.4],
-        },
-        l,
-    );
-    add_tank_walls(
-        &mut p,
-        &Tank {
-            width: 0.6,
-            height: 0.6,
-        },
-        l,
-        4,
-    );
     let time = TimeParams {
         courant,
         ..TimeParams::default()
@@ -251,10 +264,7 @@ fn no_particle_outruns_the_neighbour_skin_at_courant_0_3() {
         0.5,
         "half a spacing at C = 0.2"
     );
-    let m = 5.0 * l;
-    let domain = [[-m, -m], [0.6 + m, 1.0]];
-    let mut sim = Simulation::new(p, Physics::default(), SolverParams::default(), time, domain)
-        .expect("set-up");
+    let mut sim = dam_break_column(0.025, SolverParams::default(), time);
     let mut largest: f64 = 0.0;
     while sim.time < 0.5 {
         let report = sim.step().expect("step");
