@@ -11,20 +11,27 @@
 #   e.g. validation/noise_ensemble.sh shifting 4 1.45 6 --set solver.shifting.enabled=true
 # Runs go to ${OUT:-runs/noise_ensemble}/NAME_eK; the sensor P1f (the fluid at
 # the P1 face) is added to every run. COURANT=0.3 moves the members' base
-# Courant number (default: the case's 0.2).
+# Courant number (default: the case's 0.2). CASE= another dam-break case file
+# (e.g. cases/dam_break_multi.toml; default cases/dam_break_single.toml),
+# BIN= a built mrmps to use instead of building target/release/mrmps, JOBS=
+# how many members run at once (default 2).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-[ $# -ge 4 ] || { sed -n 2,13p "$0"; exit 2; }
+[ $# -ge 4 ] || { sed -n 2,17p "$0"; exit 2; }
 name=$1; scale=$2; end=$3; n=$4; shift 4
 OUT=${OUT:-runs/noise_ensemble}
 mkdir -p "$OUT"
-cargo build --release -q -p mrmps-cli
-BIN=target/release/mrmps
+CASE=${CASE:-cases/dam_break_single.toml}
+JOBS=${JOBS:-2}
+if [ -z "${BIN:-}" ]; then
+  cargo build --release -q -p mrmps-cli
+  BIN=target/release/mrmps
+fi
 member() {
   local k=$1; shift
   local c
   c=$(python3 -c "print(${COURANT:-0.2} + $k * 1e-5)")
-  if ! RAYON_NUM_THREADS=1 "$BIN" run cases/dam_break_single.toml --spacing-scale "$scale" \
+  if ! RAYON_NUM_THREADS=1 "$BIN" run "$CASE" --spacing-scale "$scale" \
       --end-time "$end" --quiet --out "$OUT/${name}_e$k" "$@" --set "time.courant=$c" \
       --set 'probes[5]={kind="wall_fluid_pressure", name="P1f", x=3.22, y=0.16, size=0.09}' \
       >/dev/null 2>"$OUT/${name}_e$k.err"; then
@@ -34,7 +41,7 @@ member() {
 }
 for ((k = 0; k < n; k++)); do
   member "$k" "$@" &
-  if (( k % 2 == 1 )); then wait; fi
+  if (( k % JOBS == JOBS - 1 )); then wait; fi
 done
 wait
 python3 validation/noise_ensemble.py "$OUT" "$name" "$n" "$*"

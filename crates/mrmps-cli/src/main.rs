@@ -97,7 +97,8 @@ enum Command {
     /// Draw a dam-break run against experiments: PNGs and metrics.json in DIR/validation.
     ///
     /// `dam-break` (Buchner / Zhou et al.: 3.22 m tank, 1.2 m × 0.6 m column): front.png,
-    /// p1.png, p2.png, h1.png, snapshot_t1.45.png, snapshot_t5.70.png. `ko` (Koshizuka &
+    /// p1.png, p2.png, h1.png, snapshot_t1.45.png, snapshot_t5.70.png, and with runs of two
+    /// or more H/d (--compare) noise_convergence.png. `ko` (Koshizuka &
     /// Oka 1996, a column twice as high as wide): front.png.
     ///
     /// Reads DIR/case.toml, DIR/timeseries.csv and DIR/frames.pvd; a plot whose column

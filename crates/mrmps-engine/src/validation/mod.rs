@@ -893,6 +893,7 @@ fn dam_break(runs: &[Run], out: &Path, report: &mut Report) -> Vec<DamBreakMetri
     dam_break_pressure(runs, out, report, "P1");
     dam_break_pressure(runs, out, report, "P2");
     dam_break_h1(runs, &m, out, report);
+    noise_convergence(runs, &m, out, report);
     for target in SNAPSHOT_T_STAR {
         snapshot(&runs[0], target, out, report);
     }
@@ -914,6 +915,86 @@ fn dam_break(runs: &[Run], out: &Path, report: &mut Report) -> Vec<DamBreakMetri
             pressure_noise: m.noise.clone(),
         })
         .collect()
+}
+
+/// The noise figures against H/d (issue 14: does the pressure converge?):
+/// each wall sensor's raw scatter and the field noise at each snapshot time,
+/// one line over the single-resolution runs in order of H/d, and the
+/// multi-resolution runs as markers at their finest H/d. Drawn only when the
+/// runs have at least two H/d.
+fn noise_convergence(runs: &[Run], m: &[DamBreakRun], out: &Path, report: &mut Report) {
+    let hd = |r: &Run| r.h() / r.spacing;
+    let mut distinct: Vec<f64> = runs.iter().map(hd).collect();
+    distinct.sort_by(f64::total_cmp);
+    distinct.dedup_by(|a, b| (*a - *b).abs() < 1e-6 * b.abs());
+    if distinct.len() < 2 {
+        return;
+    }
+    // Each run's figures by label; the labels in the order first met.
+    let figures: Vec<Vec<(String, f64)>> = m.iter().map(noise_figures).collect();
+    let mut labels: Vec<&String> = Vec::new();
+    for (label, _) in figures.iter().flatten() {
+        if !labels.contains(&label) {
+            labels.push(label);
+        }
+    }
+    let multi = |r: &Run| r.coarsest > r.spacing * (1.0 + 1e-9);
+    let mut series = Vec::new();
+    for label in labels {
+        let points = |want_multi: bool| {
+            let mut p: Vec<(f64, f64)> = runs
+                .iter()
+                .zip(&figures)
+                .filter(|(r, _)| multi(r) == want_multi)
+                .filter_map(|(r, f)| f.iter().find(|(l, _)| l == label).map(|(_, v)| (hd(r), *v)))
+                .collect();
+            p.sort_by(|a, b| a.0.total_cmp(&b.0));
+            p
+        };
+        let single = points(false);
+        if !single.is_empty() {
+            series.push(line(label.clone(), single));
+        }
+        let several = points(true);
+        if !several.is_empty() {
+            series.push(markers(format!("{label}, multi-resolution"), several));
+        }
+    }
+    if series.is_empty() {
+        report.notes.push(
+            "noise_convergence.png skipped: no run covers the noise windows (t* 3-5.5, the snapshot frames)"
+                .into(),
+        );
+        return;
+    }
+    write_plot(
+        report,
+        out.join("noise_convergence.png"),
+        &Layout {
+            title: "Pressure noise against resolution (multi-resolution at the finest H/d)",
+            x_label: "H/d (finest)",
+            y_label: "p / (ρ g H)",
+            legend: LegendCorner::UpperLeft,
+        },
+        &series,
+    )
+}
+
+/// A run's noise figures that [`noise_convergence`] draws, by legend label:
+/// each wall sensor's raw scatter, the field noise at each snapshot time.
+fn noise_figures(m: &DamBreakRun) -> Vec<(String, f64)> {
+    let sensors = m.noise.sensors.iter().filter_map(|s| {
+        s.raw_scatter
+            .map(|v| (format!("{} raw scatter, t* 3-5.5", s.probe), v))
+    });
+    let field = m.noise.field.iter().filter_map(|f| {
+        // The frame nearest a snapshot time, labelled with that time.
+        let target = SNAPSHOT_T_STAR
+            .iter()
+            .min_by(|a, b| (*a - f.t_star).abs().total_cmp(&(*b - f.t_star).abs()))?;
+        f.rms.map(|v| (format!("field noise RMS, t* {target}"), v))
+    });
+    sensors.chain(field).collect()
 }
 
 /// Reference fronts (T, Z) rescaled to the run's (t*, x/H) with a = its
@@ -1428,6 +1509,7 @@ fn table(runs: &[Run], rows: Vec<Vec<String>>) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::validation::figure::SeriesStyle;
     use mrmps::io::{write_vtu, ArrayData, PointArray};
 
     fn temp_dir(name: &str) -> PathBuf {
@@ -1741,6 +1823,98 @@ mod tests {
             "{}",
             report.table
         );
+        clean_up(&dir);
+    }
+
+    #[test]
+    fn noise_convergence_plots_each_figure_against_hd() {
+        let dir = temp_dir("convergence");
+        let probe = "\n[[probes]]\nkind = \"wall_pressure\"\nname = \"P1\"\n";
+        // Three single-resolution runs and one with two sizes, each with
+        // P1 noise of a different size on t* 3-5.5 (+a, −a, +a, ... at
+        // every sample); H/d 120 has the least.
+        let runs = [
+            ("hd30", 0.02, None, 0.10),
+            ("hd120", 0.005, None, 0.02),
+            ("hd60", 0.01, None, 0.05),
+            ("multi", 0.01, Some(0.005), 0.08),
+        ];
+        let mut dirs = Vec::new();
+        for (name, spacing, zone, a) in runs {
+            let d = dir.join(name);
+            fs::create_dir_all(&d).expect("dir");
+            let mut case = case_toml("db", 3.22, spacing, [1.2, 0.6]) + probe;
+            if let Some(z) = zone {
+                case += &format!(
+                    "\n[[geometry.zones]]\norigin = [0.4, 0.0]\nsize = [0.8, 0.3]\nspacing = {z}\n"
+                );
+            }
+            fs::write(d.join("case.toml"), case).expect("case");
+            let ts = (G / 0.6f64).sqrt();
+            let rows: Vec<Vec<f64>> = dam_break_rows()
+                .into_iter()
+                .enumerate()
+                .map(|(k, mut r)| {
+                    let s = r[0] * ts;
+                    if (2.95..5.55).contains(&s) {
+                        let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+                        r[3] += sign * a * 1000.0 * G * 0.6;
+                    }
+                    r
+                })
+                .collect();
+            write_timeseries(&d, "t,dt,kinetic_energy,P1,P2,H1,H2,front_x", &rows);
+            dirs.push(d);
+        }
+        let report = validate(&Options {
+            dir: dirs[0].clone(),
+            compare: dirs[1..].to_vec(),
+            kind: Some(Kind::DamBreak),
+        })
+        .expect("validate");
+        let path = dirs[0].join("validation/noise_convergence.png");
+        assert_figure(&report, &path);
+        let Some(Figure::Line(fig)) = report.figures.iter().find(|f| f.path() == path) else {
+            panic!("no line figure at {}", path.display());
+        };
+        // The scatter each run's metrics report, by H/d.
+        let metrics = report.metrics_value();
+        let scatter = |i: usize| {
+            metrics["runs"][i]["metrics"]["pressure_noise"]["sensors"][0]["raw_scatter"]
+                .as_f64()
+                .expect("scatter")
+        };
+        let line = fig
+            .series
+            .iter()
+            .find(|s| s.label == "P1 raw scatter, t* 3-5.5")
+            .expect("the single-resolution line");
+        assert_eq!(line.style, SeriesStyle::Line);
+        assert_eq!(
+            line.points,
+            vec![(30.0, scatter(0)), (60.0, scatter(2)), (120.0, scatter(1))]
+        );
+        // Noise of ±a reads as a scatter of 4a/5: the 0.1 t* moving average
+        // holds five samples 0.02 t* apart, whose mean is ±a/5.
+        assert!(close(scatter(0), 0.08, 1e-6), "{}", scatter(0));
+        assert!(close(scatter(2), 0.04, 1e-6), "{}", scatter(2));
+        assert!(close(scatter(1), 0.016, 1e-6), "{}", scatter(1));
+        let multi = fig
+            .series
+            .iter()
+            .find(|s| s.label == "P1 raw scatter, t* 3-5.5, multi-resolution")
+            .expect("the multi-resolution marker");
+        assert_eq!(multi.style, SeriesStyle::Markers);
+        assert_eq!(multi.points, vec![(120.0, scatter(3))]);
+        // One H/d (an ensemble): no figure, and no note about it.
+        let one = validate(&Options {
+            dir: dirs[0].clone(),
+            compare: vec![],
+            kind: Some(Kind::DamBreak),
+        })
+        .expect("validate");
+        assert!(!one.figure_paths().contains(&path));
+        assert!(!one.notes.iter().any(|n| n.contains("noise_convergence")));
         clean_up(&dir);
     }
 
