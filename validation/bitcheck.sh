@@ -14,7 +14,11 @@
 # 5bd6a50 hashes with `--set solver.shifting.enabled=false --set
 # solver.gamma_near_surface=0.01` on every run. Since the PPE tolerance became
 # 1e-6 (issue 15) the defaults give validation/bitcheck_tol6.txt, and
-# `--set solver.ppe_tolerance=1e-8` gives the 19d2f52 hashes again.
+# `--set solver.ppe_tolerance=1e-8` gives the 19d2f52 hashes again. Since the
+# particles are reordered every 100 steps (`solver.reorder_every`, issue 15)
+# and the frames carry an `id` array, the defaults give
+# validation/bitcheck_reorder.txt (the same on 1 and 2 threads), and with
+# `--set solver.reorder_every=0` the time series hash as in bitcheck_tol6.txt.
 set -euo pipefail
 bin=${1:-target/release/mrmps}
 shift || true

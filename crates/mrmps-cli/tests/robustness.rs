@@ -643,6 +643,7 @@ mod signals {
                     mrmps::io::OwnedArray::F64(x) => x.len() == v.positions.len(),
                     mrmps::io::OwnedArray::Vec2(x) => x.len() == v.positions.len(),
                     mrmps::io::OwnedArray::U8(x) => x.len() == v.positions.len(),
+                    mrmps::io::OwnedArray::U32(x) => x.len() == v.positions.len(),
                 }));
                 n += 1;
             }

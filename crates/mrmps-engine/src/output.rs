@@ -31,13 +31,14 @@ pub const CASE: &str = "case.toml";
 /// The folder of the frames.
 pub const FRAMES_DIR: &str = "frames";
 /// The point arrays of every frame, in order.
-pub const FRAME_ARRAYS: [&str; 6] = [
+pub const FRAME_ARRAYS: [&str; 7] = [
     "pressure",
     "velocity",
     "kind",
     "spacing",
     "free_surface",
     "number_density",
+    "id",
 ];
 
 /// The time column [s].

@@ -245,7 +245,7 @@ impl Writers {
         let kind: Vec<u8> = p.kind.iter().map(|&k| k as u8).collect();
         let surface: Vec<u8> = p.free_surface.iter().map(|&s| s as u8).collect();
         let name = output::frame_name(self.frame);
-        let [pressure, velocity, kind_name, spacing, free_surface, number_density] =
+        let [pressure, velocity, kind_name, spacing, free_surface, number_density, id] =
             output::FRAME_ARRAYS;
         write_vtu(
             &self.dir.join(&name),
@@ -274,6 +274,10 @@ impl Writers {
                 PointArray {
                     name: number_density,
                     data: ArrayData::F64(&p.number_density),
+                },
+                PointArray {
+                    name: id,
+                    data: ArrayData::U32(&p.id),
                 },
             ],
         )?;
@@ -774,11 +778,11 @@ pub fn check_end_time(t: f64) -> Result<(), RunError> {
     }
 }
 
-/// The fastest fluid particle with a finite speed: index, position, speed.
+/// The fastest fluid particle with a finite speed: id, position, speed.
 fn fastest(p: &Particles) -> Option<(usize, [f64; 2], f64)> {
     (0..p.len())
         .filter(|&i| p.kind[i] == Kind::Fluid)
-        .map(|i| (i, p.pos[i], p.vel[i][0].hypot(p.vel[i][1])))
+        .map(|i| (p.id[i] as usize, p.pos[i], p.vel[i][0].hypot(p.vel[i][1])))
         .filter(|(_, _, s)| s.is_finite())
         .max_by(|a, b| a.2.total_cmp(&b.2))
 }

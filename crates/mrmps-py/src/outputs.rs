@@ -81,6 +81,7 @@ pub fn read_frame(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> 
                 PyArray1::from_vec(py, v.into_iter().map(|b| b != 0).collect::<Vec<bool>>()),
             )?,
             OwnedArray::U8(v) => d.set_item(name, PyArray1::from_vec(py, v))?,
+            OwnedArray::U32(v) => d.set_item(name, PyArray1::from_vec(py, v))?,
         }
     }
     Ok(d)

@@ -172,6 +172,21 @@ impl Simulation {
         PyArray1::from_slice(py, &self.sim.particles.number_density)
     }
 
+    /// Particle ids, uint32 array of shape (N,) (a copy): the particles are put
+    /// back in spatial order every `solver.reorder_every` steps, so the same
+    /// index can hold another particle after a step; the id stays with it
+    /// (sort by it to follow particles across steps, as with the frames' `id`).
+    #[getter]
+    fn ids<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
+        PyArray1::from_slice(py, &self.sim.particles.id)
+    }
+
+    /// Same as ids (the name of the frames' array).
+    #[getter]
+    fn id<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
+        PyArray1::from_slice(py, &self.sim.particles.id)
+    }
+
     /// Simulated time [s].
     #[getter]
     fn time(&self) -> f64 {

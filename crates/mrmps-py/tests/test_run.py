@@ -67,6 +67,7 @@ def test_frame_arrays_shapes_and_dtypes(a1_run: mrmps.Run):
         ("spacing", np.float64, (n,)),
         ("free_surface", np.bool_, (n,)),
         ("number_density", np.float64, (n,)),
+        ("id", np.uint32, (n,)),
     ]:
         a = getattr(f, name)
         assert a.dtype == dtype and a.shape == shape, name
@@ -88,6 +89,8 @@ def test_simulation_arrays_shapes_dtypes_and_copies(a1_case: mrmps.Case):
         ("spacing", np.float64, (n,)),
         ("free_surface", np.bool_, (n,)),
         ("number_density", np.float64, (n,)),
+        ("ids", np.uint32, (n,)),
+        ("id", np.uint32, (n,)),
     ]:
         a = getattr(sim, name)
         assert a.dtype == dtype and a.shape == shape, name
@@ -125,6 +128,7 @@ def test_stepping_equals_running(a1_case: mrmps.Case, a1_run: mrmps.Run):
     assert np.array_equal(sim.spacing, last.spacing)
     assert np.array_equal(sim.free_surface, last.free_surface)
     assert np.array_equal(sim.number_density, last.number_density)
+    assert np.array_equal(sim.ids, last.id)
     # The probes of the final state are the last row of timeseries.csv.
     ts = a1_run.timeseries
     for name, value in sim.probes().items():

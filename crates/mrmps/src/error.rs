@@ -31,7 +31,7 @@ pub enum SimError {
         step: u64,
         /// Simulated time [s].
         time: f64,
-        /// Particle index.
+        /// The particle's id (`Particles::id`: the `id` array of the frames).
         particle: usize,
         /// Last finite position x [m].
         x: f64,
@@ -45,7 +45,7 @@ pub enum SimError {
         step: u64,
         /// Simulated time [s].
         time: f64,
-        /// Particle index.
+        /// The particle's id (`Particles::id`: the `id` array of the frames).
         particle: usize,
         /// Position x [m].
         x: f64,

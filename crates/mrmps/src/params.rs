@@ -315,6 +315,11 @@ pub struct SolverParams {
     /// `carry_over`) and rebuilt early when its solve takes more than 1.5 times
     /// the iterations of its first one, plus one.
     pub ppe_amg_reuse: usize,
+    /// Every this many steps the particles are put back in spatial order
+    /// (step/reorder.rs: rows one finest spacing tall, x inside; 0: never), so
+    /// that the neighbour loops and the PPE's mat-vecs read memory in order as
+    /// the flow mixes them. Changes the round-off only.
+    pub reorder_every: usize,
     /// Collision model.
     pub collision: Collision,
     /// Lattice-restoring pair force.
@@ -353,6 +358,7 @@ impl Default for SolverParams {
             ppe_max_iterations: 20_000,
             ppe_preconditioner: Preconditioner::Amg,
             ppe_amg_reuse: 6,
+            reorder_every: 100,
             collision: Collision::default(),
             pair_stabilizer: PairStabilizer::default(),
             shifting: Shifting::default(),

@@ -31,6 +31,11 @@ pub struct Particles {
     pub number_density: Vec<f64>,
     /// Free-surface flag of the last step.
     pub free_surface: Vec<bool>,
+    /// The particle's stable identity: its index when the set was built. The
+    /// step puts the particles in spatial order now and then
+    /// (`solver.reorder_every`, step/reorder.rs), so the index of a particle
+    /// changes while its id does not; outputs write it, errors name it.
+    pub id: Vec<u32>,
 }
 
 impl Particles {
@@ -44,7 +49,8 @@ impl Particles {
         self.pos.is_empty()
     }
 
-    /// Appends one particle at rest.
+    /// Appends one particle at rest; its id is its index (sets are built by
+    /// pushing, before any reordering or removal).
     pub fn push(&mut self, pos: [f64; 2], kind: Kind, spacing: f64) {
         self.pos.push(pos);
         self.vel.push([0.0; 2]);
@@ -54,10 +60,11 @@ impl Particles {
         self.wall_ref.push(u32::MAX);
         self.number_density.push(0.0);
         self.free_surface.push(false);
+        self.id.push(self.id.len() as u32);
     }
 
     /// Appends every particle of `other`, its dummies' `wall_ref` shifted to
-    /// their new indices.
+    /// their new indices and its ids past the highest id already here.
     pub fn extend(&mut self, other: &Particles) {
         let offset = self.len() as u32;
         self.pos.extend_from_slice(&other.pos);
@@ -73,6 +80,8 @@ impl Particles {
         );
         self.number_density.extend_from_slice(&other.number_density);
         self.free_surface.extend_from_slice(&other.free_surface);
+        let first_id = self.id.iter().max().map_or(0, |&m| m + 1);
+        self.id.extend(other.id.iter().map(|&k| k + first_id));
     }
 
     /// Keeps the particles with `keep[i]` and drops the others, in order;
@@ -100,6 +109,40 @@ impl Particles {
         filter(&mut self.number_density, keep);
         filter(&mut self.free_surface, keep);
         filter(&mut self.wall_ref, keep);
+        filter(&mut self.id, keep);
+        for w in &mut self.wall_ref {
+            if *w != u32::MAX {
+                *w = new_index[*w as usize];
+            }
+        }
+    }
+
+    /// Puts the particles in a new order: particle `k` of the result is
+    /// particle `order[k]` of `self`. `order` must be a permutation of
+    /// `0..len()`; the dummies' `wall_ref` indices follow their walls.
+    pub fn permute(&mut self, order: &[u32]) {
+        assert_eq!(order.len(), self.len(), "one index per particle");
+        let mut new_index = vec![u32::MAX; self.len()];
+        for (k, &i) in order.iter().enumerate() {
+            assert_eq!(
+                new_index[i as usize],
+                u32::MAX,
+                "index {i} twice in the order"
+            );
+            new_index[i as usize] = k as u32;
+        }
+        fn gather<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
+            *v = order.iter().map(|&i| v[i as usize]).collect();
+        }
+        gather(&mut self.pos, order);
+        gather(&mut self.vel, order);
+        gather(&mut self.pressure, order);
+        gather(&mut self.kind, order);
+        gather(&mut self.spacing, order);
+        gather(&mut self.number_density, order);
+        gather(&mut self.free_surface, order);
+        gather(&mut self.wall_ref, order);
+        gather(&mut self.id, order);
         for w in &mut self.wall_ref {
             if *w != u32::MAX {
                 *w = new_index[*w as usize];
@@ -208,6 +251,7 @@ mod tests {
         assert_eq!(a.wall_ref, vec![u32::MAX, u32::MAX, 1]);
         assert_eq!(a.pos[2], [1.1, 0.0]);
         assert_eq!(a.kind[2], Kind::Dummy);
+        assert_eq!(a.id, vec![0, 1, 2]);
     }
 
     #[test]
@@ -225,5 +269,52 @@ mod tests {
         assert_eq!(p.pressure, vec![10.0, 12.0, 13.0]);
         assert_eq!(p.kind, vec![Kind::Fluid, Kind::Wall, Kind::Dummy]);
         assert_eq!(p.wall_ref, vec![u32::MAX, u32::MAX, 1]);
+        assert_eq!(p.id, vec![0, 2, 3]);
+    }
+
+    #[test]
+    fn permute_moves_every_field_and_keeps_ids_and_dummy_references() {
+        let mut p = Particles::default();
+        p.push([0.0, 0.0], Kind::Fluid, 1.0);
+        p.push([2.0, 0.0], Kind::Wall, 2.0);
+        p.push([3.0, 0.0], Kind::Dummy, 3.0);
+        p.push([1.0, 0.0], Kind::Fluid, 4.0);
+        p.wall_ref[2] = 1;
+        p.vel = vec![[0.0, 1.0], [0.0, 2.0], [0.0, 3.0], [0.0, 4.0]];
+        p.pressure = vec![10.0, 11.0, 12.0, 13.0];
+        p.number_density = vec![20.0, 21.0, 22.0, 23.0];
+        p.free_surface = vec![true, false, false, true];
+        let before = p.clone();
+        let order = [2u32, 3, 1, 0];
+        p.permute(&order);
+        for (k, &i) in order.iter().enumerate() {
+            let i = i as usize;
+            assert_eq!(p.pos[k], before.pos[i]);
+            assert_eq!(p.vel[k], before.vel[i]);
+            assert_eq!(p.pressure[k], before.pressure[i]);
+            assert_eq!(p.kind[k], before.kind[i]);
+            assert_eq!(p.spacing[k], before.spacing[i]);
+            assert_eq!(p.number_density[k], before.number_density[i]);
+            assert_eq!(p.free_surface[k], before.free_surface[i]);
+            assert_eq!(p.id[k], i as u32);
+        }
+        // The dummy (now first) mirrors the wall, now third.
+        assert_eq!(p.wall_ref, vec![2, u32::MAX, u32::MAX, u32::MAX]);
+        // Putting them back by id restores the set.
+        let mut back: Vec<u32> = (0..4).collect();
+        back.sort_by_key(|&k| p.id[k as usize]);
+        p.permute(&back);
+        assert_eq!(p.pos, before.pos);
+        assert_eq!(p.wall_ref, before.wall_ref);
+        assert_eq!(p.id, before.id);
+    }
+
+    #[test]
+    #[should_panic(expected = "twice")]
+    fn permute_refuses_an_order_that_is_not_a_permutation() {
+        let mut p = Particles::default();
+        p.push([0.0, 0.0], Kind::Fluid, 1.0);
+        p.push([1.0, 0.0], Kind::Fluid, 1.0);
+        p.permute(&[0, 0]);
     }
 }

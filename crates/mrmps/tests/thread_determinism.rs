@@ -1,7 +1,7 @@
 //! The result does not depend on the number of threads, bit for bit: a small dam
 //! break (a column collapsing in a tank) run for 30 steps on 1, 2 and 3 rayon
 //! threads gives identical positions, velocities, pressures and PPE iteration
-//! counts, with every preconditioner.
+//! counts, with every preconditioner, the particles reordered every 7 steps.
 //!
 //! The case has about 5,000 particles and 3,600 pressure unknowns, more than the
 //! 2,048-element chunks of the parallel reductions (pressure/vector.rs), so that the
@@ -28,8 +28,10 @@ fn dam_break(preconditioner: Preconditioner) -> Simulation {
         l,
     );
     add_tank_walls(&mut p, &Tank { width, height }, l, 4);
+    // Reordered every 7 steps, so that the permutation is checked too.
     let solver = SolverParams {
         ppe_preconditioner: preconditioner,
+        reorder_every: 7,
         ..SolverParams::default()
     };
     // A larger step than the default cap, so that the column moves visibly in
@@ -57,6 +59,7 @@ struct Trace {
     pos: Vec<[u64; 2]>,
     vel: Vec<[u64; 2]>,
     pressure: Vec<u64>,
+    id: Vec<u32>,
     time: u64,
     removed: usize,
 }
@@ -92,6 +95,7 @@ fn run(preconditioner: Preconditioner, threads: usize) -> Trace {
                 .map(|v| [v[0].to_bits(), v[1].to_bits()])
                 .collect(),
             pressure: p.pressure.iter().map(|x| x.to_bits()).collect(),
+            id: p.id.clone(),
             time: sim.time.to_bits(),
             removed: sim.removed,
         }
@@ -125,10 +129,17 @@ fn results_do_not_depend_on_the_thread_count() {
         let reference = run(preconditioner, 1);
         // The column has started to fall: the comparison is not of a still state.
         let start = dam_break(preconditioner);
+        // (The particles were reordered: each is compared with where its id began.)
+        assert!(reference
+            .id
+            .iter()
+            .enumerate()
+            .any(|(k, &i)| k != i as usize));
         let moved = reference
             .pos
             .iter()
-            .zip(&start.particles.pos)
+            .zip(&reference.id)
+            .map(|(a, &i)| (a, start.particles.pos[i as usize]))
             .filter(|(a, b)| f64::from_bits(a[0]) != b[0] || f64::from_bits(a[1]) != b[1])
             .count();
         assert!(

@@ -116,7 +116,8 @@ class Frame:
         positions (N, 2) float64 [m]; velocity (N, 2) float64 [m/s] (also
         ``velocities``); pressure (N,) float64 [Pa]; kind (N,) uint8 (0 fluid,
         1 wall, 2 dummy); spacing (N,) float64 [m]; free_surface (N,) bool;
-        number_density (N,) float64.
+        number_density (N,) float64; id (N,) uint32 (the particle's stable id:
+        the order of the particles changes between frames, their ids do not).
     """
 
     __slots__ = ("index", "time", "path", "_data")
@@ -178,6 +179,11 @@ class Frame:
     def number_density(self) -> "numpy.ndarray":
         """Number density, float64 (N,)."""
         return self._get("number_density")
+
+    @property
+    def id(self) -> "numpy.ndarray":
+        """Particle ids, uint32 (N,): sort by them to follow particles across frames."""
+        return self._get("id")
 
     def __len__(self) -> int:
         return int(self.positions.shape[0])

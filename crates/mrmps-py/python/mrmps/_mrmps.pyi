@@ -148,6 +148,12 @@ class Simulation:
     def number_density(self) -> npt.NDArray[np.float64]:
         """(N,)."""
     @property
+    def ids(self) -> npt.NDArray[np.uint32]:
+        """(N,): stable particle ids (the order changes every solver.reorder_every steps)."""
+    @property
+    def id(self) -> npt.NDArray[np.uint32]:
+        """Same as ids."""
+    @property
     def time(self) -> float: ...
     @property
     def dt(self) -> float:

@@ -12,14 +12,14 @@
 //! (step/scratch.rs) are not such state: each step overwrites them before it
 //! reads them, so they are not stored and a restored run starts with empty ones.
 //!
-//! # Format (version 4)
+//! # Format (version 5)
 //!
 //! Little-endian throughout:
 //!
 //! | offset | size | content |
 //! | --- | --- | --- |
 //! | 0 | 8 | magic `MRMPSCKP` |
-//! | 8 | 4 | format version, u32 (4; versions 1 to 3 are still read) |
+//! | 8 | 4 | format version, u32 (5; versions 1 to 4 are still read) |
 //! | 12 | 8 | payload length in bytes, u64 |
 //! | 20 | 4 | CRC-32 (IEEE) of the payload, u32 |
 //! | 24 | … | payload |
@@ -41,7 +41,9 @@
 //! (`Simulation::skin_overruns` u64, `Simulation::largest_move` and
 //! `largest_isolated_move` f64, `sized_isolated` as a u64 count and u8 0/1
 //! flags; 0 and none for an
-//! older file). A string is a u64 byte length and UTF-8 bytes.
+//! older file), then (version 5 on) the particles' ids (`Particles::id`, n
+//! u32; 0 to n − 1 in order for an older file, which was written before the
+//! step reordered particles). A string is a u64 byte length and UTF-8 bytes.
 //!
 //! A file shorter or longer than its header says is reported as truncated (or
 //! trailing data), a payload whose CRC differs as corrupt.
@@ -65,7 +67,7 @@ use std::path::Path;
 /// The first eight bytes of every checkpoint file.
 pub const MAGIC: &[u8; 8] = b"MRMPSCKP";
 /// The format version this build writes and reads.
-pub const VERSION: u32 = 4;
+pub const VERSION: u32 = 5;
 const HEADER_LEN: usize = 24;
 
 /// The front end's time-loop state, stored so that a resumed run writes its
@@ -242,6 +244,7 @@ pub fn encode(sim: &Simulation, case_toml: &str, run_loop: &RunLoopState) -> Vec
     put_f64(&mut w, sim.largest_isolated_move);
     put_u64(&mut w, sim.sized_isolated.len() as u64);
     w.extend(sim.sized_isolated.iter().map(|&s| u8::from(s)));
+    w.extend(p.id.iter().flat_map(|v| v.to_le_bytes()));
 
     let mut out = Vec::with_capacity(HEADER_LEN + w.len());
     out.extend_from_slice(MAGIC);
@@ -365,6 +368,11 @@ fn decode_payload(r: &mut Reader, version: u32) -> Result<Checkpoint, String> {
     } else {
         (0, 0.0, 0.0, Vec::new())
     };
+    let id = if version >= 5 {
+        (0..n).map(|_| r.u32()).collect::<Result<Vec<_>, _>>()?
+    } else {
+        (0..n as u32).collect()
+    };
     if !r.0.is_empty() {
         return Err(format!("{} unexpected bytes at the end", r.0.len()));
     }
@@ -380,6 +388,7 @@ fn decode_payload(r: &mut Reader, version: u32) -> Result<Checkpoint, String> {
                 wall_ref,
                 number_density,
                 free_surface,
+                id,
             },
             time,
             step_count,
@@ -552,8 +561,13 @@ mod tests {
 
     /// A collapsing column (0.3 m × 0.4 m in a 0.6 m tank, L = 0.05 m), so that
     /// velocities, pressures and free-surface flags all change from step to step.
+    /// Reordered every 4 steps: the ids and the permuted state travel too.
     fn small_dam_break() -> Simulation {
-        dam_break_at(0.05, SolverParams::default())
+        let solver = SolverParams {
+            reorder_every: 4,
+            ..SolverParams::default()
+        };
+        dam_break_at(0.05, solver)
     }
 
     /// The column of [`small_dam_break`] at spacing `l` with `solver`.
@@ -582,6 +596,7 @@ mod tests {
         assert_eq!(p.free_surface, q.free_surface, "free-surface flags");
         assert_eq!(p.kind, q.kind);
         assert_eq!(p.wall_ref, q.wall_ref);
+        assert_eq!(p.id, q.id, "ids");
         assert_eq!(a.time.to_bits(), b.time.to_bits(), "time");
         assert_eq!(a.dt.to_bits(), b.dt.to_bits(), "dt");
         assert_eq!(a.dt_max.to_bits(), b.dt_max.to_bits(), "dt_max");
@@ -641,6 +656,8 @@ mod tests {
         }
         assert_same_bits(&resumed, &straight);
         assert!(straight.particles.max_speed() > 0.1, "the column must move");
+        let in_order = (0..straight.particles.len() as u32).collect::<Vec<_>>();
+        assert_ne!(straight.particles.id, in_order, "reordered");
     }
 
     /// A checkpoint in the middle of a kept AMG hierarchy's life (several
@@ -648,8 +665,10 @@ mod tests {
     /// on as the straight one, which carries the hierarchy over.
     #[test]
     fn restart_with_a_kept_amg_hierarchy_is_exact_bit_for_bit() {
+        // Reordered at step 10, in the middle of the restored hierarchy's life.
         let solver = SolverParams {
             ppe_amg_reuse: 6,
+            reorder_every: 5,
             ..SolverParams::default()
         };
         let (before, after) = (8, 9);
@@ -723,9 +742,6 @@ mod tests {
         // 2 file (no kept hierarchy) and a version 3 file (no skin check) are
         // still read. The unstepped column keeps no hierarchy: its version 3
         // payload ends in the flag 0.
-        // (Version 4 adds 32 bytes here: three numbers and an empty flag list.)
-        let payload = &bytes[HEADER_LEN..bytes.len() - 32];
-        assert_eq!(payload.last(), Some(&0));
         let older = |version: u32, body: &[u8]| {
             let mut file = Vec::new();
             file.extend_from_slice(MAGIC);
@@ -735,6 +751,14 @@ mod tests {
             file.extend_from_slice(body);
             file
         };
+        // (Version 4 adds 32 bytes here: three numbers and an empty flag list;
+        // version 5 then 4 bytes a particle, the ids.)
+        let ids = 4 * sim.particles.len();
+        let v4 = decode(&older(4, &bytes[HEADER_LEN..bytes.len() - ids])).expect("version 4");
+        let in_order: Vec<u32> = (0..sim.particles.len() as u32).collect();
+        assert_eq!(v4.state.particles.id, in_order);
+        let payload = &bytes[HEADER_LEN..bytes.len() - 32 - ids];
+        assert_eq!(payload.last(), Some(&0));
         let v3 = decode(&older(3, payload)).expect("version 3");
         assert_eq!((v3.state.skin_overruns, v3.state.largest_move), (0, 0.0));
         let v2 = decode(&older(2, &payload[..payload.len() - 1])).expect("version 2");

@@ -21,6 +21,8 @@ pub enum ArrayData<'a> {
     Vec2(&'a [[f64; 2]]),
     /// One byte per point (e.g. a particle kind), written as `UInt8`.
     U8(&'a [u8]),
+    /// One unsigned integer per point (e.g. a particle id), written as `UInt32`.
+    U32(&'a [u32]),
 }
 
 impl ArrayData<'_> {
@@ -30,6 +32,7 @@ impl ArrayData<'_> {
             ArrayData::F64(v) => v.len(),
             ArrayData::Vec2(v) => v.len(),
             ArrayData::U8(v) => v.len(),
+            ArrayData::U32(v) => v.len(),
         }
     }
 
@@ -51,12 +54,14 @@ pub struct PointArray<'a> {
 /// The values of one point array read back from a file.
 #[derive(Debug, Clone, PartialEq)]
 pub enum OwnedArray {
-    /// One scalar per point (any 1-component numeric type except `UInt8`).
+    /// One scalar per point (any 1-component numeric type but `UInt8` and `UInt32`).
     F64(Vec<f64>),
     /// One 2D vector per point (2 or 3 components; z is dropped).
     Vec2(Vec<[f64; 2]>),
     /// One byte per point (`UInt8`).
     U8(Vec<u8>),
+    /// One unsigned integer per point (`UInt32`).
+    U32(Vec<u32>),
 }
 
 impl OwnedArray {
@@ -66,6 +71,7 @@ impl OwnedArray {
         match self {
             OwnedArray::F64(v) => Some(v.clone()),
             OwnedArray::U8(v) => Some(v.iter().map(|&b| f64::from(b)).collect()),
+            OwnedArray::U32(v) => Some(v.iter().map(|&b| f64::from(b)).collect()),
             OwnedArray::Vec2(_) => None,
         }
     }
@@ -151,6 +157,9 @@ fn write_point_array<W: Write>(out: &mut W, a: &PointArray) -> io::Result<()> {
         ArrayData::F64(v) => write_array(out, "Float64", a.name, 1, |w| write_f64s(w, v)),
         ArrayData::Vec2(v) => write_array(out, "Float64", a.name, 3, |w| write_vec3(w, v)),
         ArrayData::U8(v) => write_array(out, "UInt8", a.name, 1, |w| w.write_all(v)),
+        ArrayData::U32(v) => write_array(out, "UInt32", a.name, 1, |w| {
+            v.iter().try_for_each(|x| w.write_all(&x.to_le_bytes()))
+        }),
     }
 }
 
@@ -289,6 +298,14 @@ fn decode_array(raw: &RawArray) -> Result<OwnedArray, String> {
     let bytes = decode_payload(raw.body)?;
     if ty == "UInt8" && ncomp == 1 {
         return Ok(OwnedArray::U8(bytes));
+    }
+    if ty == "UInt32" && ncomp == 1 && bytes.len().is_multiple_of(4) {
+        return Ok(OwnedArray::U32(
+            bytes
+                .chunks_exact(4)
+                .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+                .collect(),
+        ));
     }
     let values = bytes_to_f64(&ty, &bytes)?;
     match ncomp {

@@ -119,7 +119,7 @@ impl Simulation {
                 what,
                 step: self.step_count,
                 time: self.time,
-                particle: i,
+                particle: p.id[i] as usize,
                 x: q[0],
                 y: q[1],
             };
@@ -140,7 +140,7 @@ impl Simulation {
                 return Err(SimError::LeftDomain {
                     step: self.step_count,
                     time: self.time,
-                    particle: i,
+                    particle: p.id[i] as usize,
                     x: q[0],
                     y: q[1],
                 });

@@ -84,6 +84,16 @@ impl KeptPreconditioner {
         self.unknown_of.clone_from(&system.unknown_of);
     }
 
+    /// Follows a reordering of the particles (step/reorder.rs): particle k is
+    /// now the one that was `order[k]`, so the next [`prepare`](Self::prepare)
+    /// maps each unknown to the one it was before, as without the reordering.
+    pub(super) fn permute_particles(&mut self, order: &[u32]) {
+        if self.unknown_of.len() == order.len() {
+            let before = std::mem::take(&mut self.unknown_of);
+            self.unknown_of = order.iter().map(|&i| before[i as usize]).collect();
+        }
+    }
+
     /// The preconditioner [`prepare`](Self::prepare) made ready.
     pub(super) fn get(&self) -> &Preconditioning {
         self.built.as_ref().expect("prepare comes first")

@@ -5,6 +5,7 @@
 //!
 //! | stage | what | where |
 //! | --- | --- | --- |
+//! | reorder | every `solver.reorder_every` steps, the particles back in spatial order | reorder.rs |
 //! | neighbours | cell lists at r^k, long (r_e,lap) and short (r_e) | neighbours.rs |
 //! | predict | u* = u^k + Δt (ν ∇²u^k + g) (eq. 2, 8, 9), r* | predict.rs |
 //! | collide | collision of approaching pairs at r* | predict.rs |
@@ -35,6 +36,7 @@ mod kept_preconditioner;
 mod neighbours;
 mod ppe;
 mod predict;
+mod reorder;
 mod scratch;
 mod timing;
 
@@ -191,6 +193,17 @@ impl Simulation {
         if particles.is_empty() {
             return Err(SimError::Setup("no particles".into()));
         }
+        let mut particles = particles;
+        if particles.id.is_empty() {
+            // A set assembled field by field: the ids are the indices.
+            particles.id = (0..particles.len() as u32).collect();
+        } else if particles.id.len() != particles.len() {
+            return Err(SimError::Setup(format!(
+                "{} particle ids for {} particles",
+                particles.id.len(),
+                particles.len()
+            )));
+        }
         let issues: Vec<String> = physics
             .issues()
             .iter()
@@ -331,6 +344,9 @@ impl Simulation {
         t: &mut PhaseTimes,
     ) -> Result<StepReport, SimError> {
         let dt = self.dt;
+        if self.reorder_due() {
+            time_phase(&mut t.neighbor_search, || self.reorder(kept));
+        }
         s.pos_k.clone_from(&self.particles.pos);
         let class = time_phase(&mut t.neighbor_search, || {
             let class = self.resolution.classify(&self.particles.spacing);

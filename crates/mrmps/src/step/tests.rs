@@ -337,3 +337,64 @@ fn isolated_spray_is_measured_apart_from_the_bulk() {
     assert_eq!(sim.largest_isolated_move, report.largest_isolated_move);
     assert_eq!(sim.skin_overruns, 0);
 }
+
+/// Putting the particles back in spatial order every step changes the order
+/// of the sums only: after 40 steps of a collapsing column the particles,
+/// matched by id, are where they are without it to round-off, the PPE takes
+/// the same iterations (the kept AMG hierarchy follows the new numbering), and
+/// the dummies still mirror their own wall particles.
+#[test]
+fn reordering_changes_the_round_off_only() {
+    let time = TimeParams {
+        dt_max: Some(2e-3),
+        ..TimeParams::default()
+    };
+    let run = |every: usize| {
+        let solver = SolverParams {
+            reorder_every: every,
+            ..SolverParams::default()
+        };
+        let mut sim = dam_break_column(0.02, solver, time);
+        let iterations: usize = (0..40)
+            .map(|_| sim.step().expect("step").ppe.iterations)
+            .sum();
+        (sim, iterations)
+    };
+    let (plain, plain_iterations) = run(0);
+    let (sorted, sorted_iterations) = run(1);
+    let (p, q) = (&plain.particles, &sorted.particles);
+    assert_eq!(p.id, (0..p.len() as u32).collect::<Vec<_>>());
+    assert_ne!(q.id, p.id, "the column's flow must have changed the order");
+    let at = |id: u32| q.id.iter().position(|&k| k == id).expect("every id once");
+    let (mut worst_pos, mut worst_p) = (0.0f64, 0.0f64);
+    for i in 0..p.len() {
+        let k = at(p.id[i]);
+        assert_eq!(q.kind[k], p.kind[i]);
+        worst_pos = worst_pos
+            .max((q.pos[k][0] - p.pos[i][0]).abs())
+            .max((q.pos[k][1] - p.pos[i][1]).abs());
+        worst_p = worst_p.max((q.pressure[k] - p.pressure[i]).abs());
+        if p.wall_ref[i] != u32::MAX {
+            let wall = q.wall_ref[k] as usize;
+            assert_eq!(q.id[wall], p.id[p.wall_ref[i] as usize], "dummy {i}'s wall");
+        }
+    }
+    let scale = p.pressure.iter().fold(0.0f64, |m, &x| m.max(x.abs()));
+    assert!(
+        plain.particles.max_speed() > 0.3,
+        "the column must move: {}",
+        plain.particles.max_speed()
+    );
+    // Measured: 1.3e-10 m and 7e-8 of the largest pressure (4 kPa), as two
+    // PPE solves to the tolerance 1e-6 from data that differ in round-off
+    // give; 226 iterations both ways.
+    assert!(worst_pos < 1e-9, "positions differ by {worst_pos} m");
+    assert!(
+        worst_p < 1e-6 * scale,
+        "pressures differ by {worst_p} Pa of {scale}"
+    );
+    assert!(
+        sorted_iterations <= plain_iterations + 4,
+        "{sorted_iterations} iterations against {plain_iterations}"
+    );
+}
