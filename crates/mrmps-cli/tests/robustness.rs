@@ -638,7 +638,12 @@ mod signals {
             let p = entry.unwrap().path();
             if p.extension().is_some_and(|e| e == "vtu") {
                 let v = mrmps::io::read_vtu(&p).unwrap_or_else(|e| panic!("{e}"));
-                assert_eq!(v.arrays.len(), 6, "{}", p.display());
+                assert_eq!(
+                    v.arrays.len(),
+                    mrmps_engine::output::FRAME_ARRAYS.len(),
+                    "{}",
+                    p.display()
+                );
                 assert!(v.arrays.iter().all(|(_, a)| match a {
                     mrmps::io::OwnedArray::F64(x) => x.len() == v.positions.len(),
                     mrmps::io::OwnedArray::Vec2(x) => x.len() == v.positions.len(),
