@@ -297,6 +297,12 @@ pub struct SolverParams {
     /// hydrostatic pressure, over whole regions of a dam break
     /// (docs/VALIDATION.md, "the negative-pressure clamp").
     pub clamp_negative_pressure: bool,
+    /// Hysteresis of the free-surface test of the particles coarser than the
+    /// finest size (surface.rs, `SurfaceTest::is_surface_after`): their
+    /// thresholds move by this factor in favour of their last flag (0: none;
+    /// a one-size run is not affected). A coarser particle's flag flickering
+    /// at a fine wall moves the wall pressure (docs/VALIDATION.md).
+    pub surface_hysteresis: f64,
     /// Quasi-compressibility κ [1/Pa] (0: off): κ ∂P/∂t = −∇·u in backward
     /// Euler, ρκ/Δt² on the PPE diagonal and ρκ/Δt² P^k in the source. A sound
     /// speed c gives κ = 1/(ρc²).
@@ -353,6 +359,7 @@ impl Default for SolverParams {
             surface_beta_low: 0.8,
             surface_beta_high: 0.97,
             clamp_negative_pressure: true,
+            surface_hysteresis: 0.0,
             compressibility: 0.0,
             ppe_tolerance: 1e-6,
             ppe_max_iterations: 20_000,
@@ -545,6 +552,12 @@ impl SolverParams {
                 ),
             );
         }
+        is.in_range(
+            "solver.surface_hysteresis",
+            self.surface_hysteresis,
+            0.0,
+            0.5,
+        );
         is.non_negative("solver.compressibility", self.compressibility);
         is.positive("solver.ppe_tolerance", self.ppe_tolerance, "");
         if self.ppe_amg_reuse == 0 {

@@ -19,6 +19,9 @@ pub struct SurfaceTest {
     pub beta_low: f64,
     /// n > `beta_high`·n⁰: interior.
     pub beta_high: f64,
+    /// Relative shift of the thresholds in favour of the particle's last flag
+    /// (0: none): see [`SurfaceTest::is_surface_after`].
+    pub hysteresis: f64,
 }
 
 /// |F_i| of eq. 13 at the pair radius for every particle (all kinds as
@@ -53,13 +56,30 @@ impl SurfaceTest {
     /// Is a particle with number density `n` and asymmetry `f` on the free
     /// surface? `own` holds n⁰ and |F|⁰ of its size.
     pub fn is_surface(&self, n: f64, f: f64, own: &ReferenceValues) -> bool {
-        let by_vector = f > self.alpha * own.f0;
+        self.with_shift(0.0, n, f, own)
+    }
+
+    /// [`is_surface`](Self::is_surface) for a particle whose last flag was
+    /// `was`, with every threshold moved by the factor `hysteresis` in favour
+    /// of that flag (|F| > α(1 ± h)|F|⁰, n < β_low(1 ∓ h)n⁰, n > β_high(1 ∓ h)n⁰),
+    /// so that a particle that sits at a threshold does not flip every step.
+    pub fn is_surface_after(&self, was: bool, n: f64, f: f64, own: &ReferenceValues) -> bool {
+        let h = if was {
+            -self.hysteresis
+        } else {
+            self.hysteresis
+        };
+        self.with_shift(h, n, f, own)
+    }
+
+    fn with_shift(&self, h: f64, n: f64, f: f64, own: &ReferenceValues) -> bool {
+        let by_vector = f > self.alpha * (1.0 + h) * own.f0;
         match self.method {
             SurfaceDetection::Vector => by_vector,
             SurfaceDetection::VectorAndDensity => {
-                if n < self.beta_low * own.n0 {
+                if n < self.beta_low * (1.0 - h) * own.n0 {
                     true
-                } else if n > self.beta_high * own.n0 {
+                } else if n > self.beta_high * (1.0 - h) * own.n0 {
                     false
                 } else {
                     by_vector
@@ -108,6 +128,55 @@ mod tests {
     use crate::resolution::Resolution;
 
     #[test]
+    fn hysteresis_moves_the_thresholds_towards_the_last_flag() {
+        let own = ReferenceValues::from_lattice(KernelKind::Zhang2012, 0.1, 2.1, 4.0);
+        let t = SurfaceTest {
+            method: SurfaceDetection::VectorAndDensity,
+            alpha: 0.9,
+            beta_low: 0.8,
+            beta_high: 0.97,
+            hysteresis: 0.1,
+        };
+        let n_mid = 0.9 * own.n0;
+        // |F| just above α|F|⁰: surface for a particle that was surface, not
+        // for one that was interior (its threshold is α·1.1).
+        let f = 0.95 * own.f0;
+        assert!(t.is_surface(n_mid, f, &own));
+        assert!(t.is_surface_after(true, n_mid, f, &own));
+        assert!(!t.is_surface_after(false, n_mid, f, &own));
+        // |F| just below α|F|⁰ stays surface for a surface particle (α·0.9).
+        let f = 0.85 * own.f0;
+        assert!(!t.is_surface(n_mid, f, &own));
+        assert!(t.is_surface_after(true, n_mid, f, &own));
+        assert!(!t.is_surface_after(false, n_mid, f, &own));
+        // n just below β_low n⁰: surface by density unless it was interior
+        // (β_low·0.9); just above β_high n⁰: interior unless it was surface.
+        assert!(!t.is_surface_after(false, 0.79 * own.n0, 0.0, &own));
+        assert!(t.is_surface_after(true, 0.79 * own.n0, 0.0, &own));
+        assert!(t.is_surface_after(true, 0.98 * own.n0, 10.0 * own.f0, &own));
+        assert!(!t.is_surface_after(false, 0.98 * own.n0, 10.0 * own.f0, &own));
+        // Without hysteresis the last flag does not matter.
+        let plain = SurfaceTest {
+            hysteresis: 0.0,
+            ..t
+        };
+        for (n, f) in [
+            (n_mid, 0.95 * own.f0),
+            (n_mid, 0.85 * own.f0),
+            (0.79 * own.n0, 0.0),
+        ] {
+            assert_eq!(
+                plain.is_surface_after(true, n, f, &own),
+                plain.is_surface(n, f, &own)
+            );
+            assert_eq!(
+                plain.is_surface_after(false, n, f, &own),
+                plain.is_surface(n, f, &own)
+            );
+        }
+    }
+
+    #[test]
     fn flags_exactly_the_top_rows_of_a_block() {
         let l = 0.1;
         let k = KernelKind::Zhang2012;
@@ -121,6 +190,7 @@ mod tests {
                 alpha: 0.9,
                 beta_low: 0.8,
                 beta_high: 0.97,
+                hysteresis: 0.0,
             };
             for (i, q) in pos.iter().enumerate() {
                 let edge = q[0] < 0.5 * l || q[1] < 0.5 * l || q[0] > 10.5 * l || q[1] > 10.5 * l;

@@ -25,10 +25,26 @@ impl StepInputs<'_> {
         number_density_into(&mut s.n_star, &s.pos_star, self.at_star(), &self.pairs);
         asymmetry_into(&mut s.asymmetry, &s.pos_star, self.at_star(), &self.pairs);
         let test = self.surface_test();
+        let plain = SurfaceTest {
+            hysteresis: 0.0,
+            ..test
+        };
+        // The hysteresis acts on the particles coarser than the finest size
+        // (the size classes run from the finest up).
         s.free_surface.clear();
         s.free_surface.extend((0..p.len()).map(|i| {
+            let test = if self.pairs.class_of(i) > 0 {
+                &test
+            } else {
+                &plain
+            };
             p.kind[i] != Kind::Dummy
-                && test.is_surface(s.n_star[i], s.asymmetry[i], self.pairs.own(i))
+                && test.is_surface_after(
+                    p.free_surface[i],
+                    s.n_star[i],
+                    s.asymmetry[i],
+                    self.pairs.own(i),
+                )
         }));
     }
 
@@ -38,6 +54,7 @@ impl StepInputs<'_> {
             alpha: self.solver.surface_alpha,
             beta_low: self.solver.surface_beta_low,
             beta_high: self.solver.surface_beta_high,
+            hysteresis: self.solver.surface_hysteresis,
         }
     }
 
