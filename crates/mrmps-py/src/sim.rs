@@ -136,7 +136,7 @@ impl Simulation {
     /// Same as velocities (the name of the frames' array).
     #[getter]
     fn velocity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        vec2(py, &self.sim.particles.vel)
+        self.velocities(py)
     }
 
     /// Pressure [Pa], float64 array of shape (N,) (a copy).
@@ -184,7 +184,7 @@ impl Simulation {
     /// Same as ids (the name of the frames' array).
     #[getter]
     fn id<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
-        PyArray1::from_slice(py, &self.sim.particles.id)
+        self.ids(py)
     }
 
     /// Simulated time [s].

@@ -97,24 +97,16 @@ impl Particles {
                 next += 1;
             }
         }
-        fn filter<T: Copy>(v: &mut Vec<T>, keep: &[bool]) {
-            let mut it = keep.iter();
-            v.retain(|_| *it.next().unwrap());
-        }
-        filter(&mut self.pos, keep);
-        filter(&mut self.vel, keep);
-        filter(&mut self.pressure, keep);
-        filter(&mut self.kind, keep);
-        filter(&mut self.spacing, keep);
-        filter(&mut self.number_density, keep);
-        filter(&mut self.free_surface, keep);
-        filter(&mut self.wall_ref, keep);
-        filter(&mut self.id, keep);
-        for w in &mut self.wall_ref {
-            if *w != u32::MAX {
-                *w = new_index[*w as usize];
-            }
-        }
+        keep_flagged(&mut self.pos, keep);
+        keep_flagged(&mut self.vel, keep);
+        keep_flagged(&mut self.pressure, keep);
+        keep_flagged(&mut self.kind, keep);
+        keep_flagged(&mut self.spacing, keep);
+        keep_flagged(&mut self.number_density, keep);
+        keep_flagged(&mut self.free_surface, keep);
+        keep_flagged(&mut self.wall_ref, keep);
+        keep_flagged(&mut self.id, keep);
+        self.renumber_wall_refs(&new_index);
     }
 
     /// Puts the particles in a new order: particle `k` of the result is
@@ -131,18 +123,21 @@ impl Particles {
             );
             new_index[i as usize] = k as u32;
         }
-        fn gather<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
-            *v = order.iter().map(|&i| v[i as usize]).collect();
-        }
-        gather(&mut self.pos, order);
-        gather(&mut self.vel, order);
-        gather(&mut self.pressure, order);
-        gather(&mut self.kind, order);
-        gather(&mut self.spacing, order);
-        gather(&mut self.number_density, order);
-        gather(&mut self.free_surface, order);
-        gather(&mut self.wall_ref, order);
-        gather(&mut self.id, order);
+        permute_values(&mut self.pos, order);
+        permute_values(&mut self.vel, order);
+        permute_values(&mut self.pressure, order);
+        permute_values(&mut self.kind, order);
+        permute_values(&mut self.spacing, order);
+        permute_values(&mut self.number_density, order);
+        permute_values(&mut self.free_surface, order);
+        permute_values(&mut self.wall_ref, order);
+        permute_values(&mut self.id, order);
+        self.renumber_wall_refs(&new_index);
+    }
+
+    /// The dummies' wall references after the particles moved: old index
+    /// `w` is now `new_index[w]` (`u32::MAX` for a dropped wall particle).
+    fn renumber_wall_refs(&mut self, new_index: &[u32]) {
         for w in &mut self.wall_ref {
             if *w != u32::MAX {
                 *w = new_index[*w as usize];
@@ -214,6 +209,20 @@ impl Particles {
             .map(|i| self.vel[i][0].hypot(self.vel[i][1]))
             .fold(0.0, f64::max)
     }
+}
+
+/// Keeps the entries `i` of a per-particle array with `keep[i]`, in order (as
+/// [`Particles::retain`] does to its own arrays; for the step's per-particle
+/// state kept beside them). Entries past `keep` are kept.
+pub(crate) fn keep_flagged<T>(v: &mut Vec<T>, keep: &[bool]) {
+    let mut flag = keep.iter();
+    v.retain(|_| *flag.next().unwrap_or(&true));
+}
+
+/// Puts a per-particle array in the order of [`Particles::permute`]: entry k
+/// becomes the entry `order[k]` was.
+pub(crate) fn permute_values<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
+    *v = order.iter().map(|&i| v[i as usize]).collect();
 }
 
 #[cfg(test)]

@@ -289,7 +289,7 @@ pub fn validate(options: &Options) -> Result<Report, Error> {
             case: r.name.clone(),
             label: r.label.clone(),
             spacing: r.spacing,
-            h_over_d: r.h() / r.spacing,
+            h_over_d: r.finest_hd(),
             metrics,
         })
         .collect();
@@ -563,6 +563,16 @@ impl Run {
         s
     }
 
+    /// H/d of the finest particles.
+    fn finest_hd(&self) -> f64 {
+        self.h() / self.spacing
+    }
+
+    /// Whether the run has particles of more than one size.
+    fn is_multi_resolution(&self) -> bool {
+        self.coarsest > self.spacing * (1.0 + 1e-9)
+    }
+
     /// Last time of the time series [s].
     fn t_end(&self) -> f64 {
         self.rows
@@ -578,15 +588,15 @@ fn label_runs(runs: &mut [Run]) {
     let base: Vec<String> = runs
         .iter()
         .map(|r| {
-            if r.coarsest > r.spacing * (1.0 + 1e-9) {
+            if r.is_multi_resolution() {
                 format!(
                     "{}, H/d = {}-{}",
                     r.name,
                     format_hd(r.h() / r.coarsest),
-                    format_hd(r.h() / r.spacing)
+                    format_hd(r.finest_hd())
                 )
             } else {
-                format!("{}, H/d = {}", r.name, format_hd(r.h() / r.spacing))
+                format!("{}, H/d = {}", r.name, format_hd(r.finest_hd()))
             }
         })
         .collect();
@@ -923,8 +933,7 @@ fn dam_break(runs: &[Run], out: &Path, report: &mut Report) -> Vec<DamBreakMetri
 /// multi-resolution runs as markers at their finest H/d. Drawn only when the
 /// runs have at least two H/d.
 fn noise_convergence(runs: &[Run], m: &[DamBreakRun], out: &Path, report: &mut Report) {
-    let hd = |r: &Run| r.h() / r.spacing;
-    let mut distinct: Vec<f64> = runs.iter().map(hd).collect();
+    let mut distinct: Vec<f64> = runs.iter().map(Run::finest_hd).collect();
     distinct.sort_by(f64::total_cmp);
     distinct.dedup_by(|a, b| (*a - *b).abs() < 1e-6 * b.abs());
     if distinct.len() < 2 {
@@ -938,15 +947,18 @@ fn noise_convergence(runs: &[Run], m: &[DamBreakRun], out: &Path, report: &mut R
             labels.push(label);
         }
     }
-    let multi = |r: &Run| r.coarsest > r.spacing * (1.0 + 1e-9);
     let mut series = Vec::new();
     for label in labels {
         let points = |want_multi: bool| {
             let mut p: Vec<(f64, f64)> = runs
                 .iter()
                 .zip(&figures)
-                .filter(|(r, _)| multi(r) == want_multi)
-                .filter_map(|(r, f)| f.iter().find(|(l, _)| l == label).map(|(_, v)| (hd(r), *v)))
+                .filter(|(r, _)| r.is_multi_resolution() == want_multi)
+                .filter_map(|(r, f)| {
+                    f.iter()
+                        .find(|(l, _)| l == label)
+                        .map(|(_, v)| (r.finest_hd(), *v))
+                })
                 .collect();
             p.sort_by(|a, b| a.0.total_cmp(&b.0));
             p

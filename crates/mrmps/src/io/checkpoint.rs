@@ -339,7 +339,7 @@ fn decode_payload(r: &mut Reader, version: u32) -> Result<Checkpoint, String> {
         })
         .collect::<Result<Vec<_>, _>>()?;
     let spacing = r.f64s(n)?;
-    let wall_ref = (0..n).map(|_| r.u32()).collect::<Result<Vec<_>, _>>()?;
+    let wall_ref = r.u32s(n)?;
     if let Some(w) = wall_ref.iter().find(|&&w| w != u32::MAX && w as usize >= n) {
         return Err(format!("wall reference {w} out of range ({n} particles)"));
     }
@@ -369,7 +369,7 @@ fn decode_payload(r: &mut Reader, version: u32) -> Result<Checkpoint, String> {
         (0, 0.0, 0.0, Vec::new())
     };
     let id = if version >= 5 {
-        (0..n).map(|_| r.u32()).collect::<Result<Vec<_>, _>>()?
+        r.u32s(n)?
     } else {
         (0..n as u32).collect()
     };
@@ -417,7 +417,7 @@ fn kept_hierarchy(r: &mut Reader) -> Result<Option<KeptHierarchy>, String> {
     let (age, first_iterations, last_iterations) = (r.u64()?, r.u64()?, r.u64()?);
     let u32s = |r: &mut Reader| -> Result<Vec<u32>, String> {
         let n = r.count(4)?;
-        (0..n).map(|_| r.u32()).collect()
+        r.u32s(n)
     };
     let unknown_of = u32s(r)?;
     let aggregate = u32s(r)?;
@@ -545,6 +545,10 @@ impl<'a> Reader<'a> {
 
     fn f64s(&mut self, n: usize) -> Result<Vec<f64>, String> {
         (0..n).map(|_| self.f64()).collect()
+    }
+
+    fn u32s(&mut self, n: usize) -> Result<Vec<u32>, String> {
+        (0..n).map(|_| self.u32()).collect()
     }
 
     fn string(&mut self) -> Result<String, String> {

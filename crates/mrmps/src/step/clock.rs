@@ -152,9 +152,7 @@ impl Simulation {
                 keep[i] = false;
             }
             self.particles.retain(&keep);
-            let mut flag = keep.iter();
-            self.sized_isolated
-                .retain(|_| *flag.next().unwrap_or(&true));
+            crate::particles::keep_flagged(&mut self.sized_isolated, &keep);
             self.removed += leaving.len();
         }
         Ok(())
@@ -191,13 +189,14 @@ pub(super) fn largest_moves(
         bulk: 0.0,
         isolated: 0.0,
     };
+    let flags_match = sized_isolated.len() == p.len();
     for i in 0..p.len() {
         if p.kind[i] != Kind::Fluid {
             continue;
         }
         let d = [predicted[i][0] - start[i][0], predicted[i][1] - start[i][1]];
         let m = (d[0] * d[0] + d[1] * d[1]).sqrt() / p.spacing[i];
-        let isolated = sized_isolated.len() == p.len() && sized_isolated[i];
+        let isolated = flags_match && sized_isolated[i];
         let largest = if isolated {
             &mut moved.isolated
         } else {

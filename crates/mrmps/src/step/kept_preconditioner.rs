@@ -89,8 +89,7 @@ impl KeptPreconditioner {
     /// maps each unknown to the one it was before, as without the reordering.
     pub(super) fn permute_particles(&mut self, order: &[u32]) {
         if self.unknown_of.len() == order.len() {
-            let before = std::mem::take(&mut self.unknown_of);
-            self.unknown_of = order.iter().map(|&i| before[i as usize]).collect();
+            crate::particles::permute_values(&mut self.unknown_of, order);
         }
     }
 

@@ -19,7 +19,7 @@
 
 use super::kept_preconditioner::KeptPreconditioner;
 use super::Simulation;
-use crate::particles::Particles;
+use crate::particles::{permute_values, Particles};
 
 /// The order of a freshly built case: kinds apart (fluid, wall, dummy), then
 /// rows `row` tall from the bottom, then x. `order[k]` is the particle that goes
@@ -56,8 +56,7 @@ impl Simulation {
         }
         self.particles.permute(&order);
         if self.sized_isolated.len() == order.len() {
-            let flags = std::mem::take(&mut self.sized_isolated);
-            self.sized_isolated = order.iter().map(|&i| flags[i as usize]).collect();
+            permute_values(&mut self.sized_isolated, &order);
         }
         kept.permute_particles(&order);
     }
