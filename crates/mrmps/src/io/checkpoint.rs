@@ -438,8 +438,12 @@ fn kept_hierarchy(r: &mut Reader) -> Result<Option<KeptHierarchy>, String> {
         && row_start.windows(2).all(|w| w[0] <= w[1])
         && row_start[rows] == col.len()
         && col.len() == val.len()
-        && col.iter().all(|&c| (c as usize) < rows)
-        && (aggregate.is_empty() || aggregate.len() == rows);
+        && col.iter().all(|&c| (c as usize) < rows);
+    // The aggregates are those of the last system's unknowns, which may be more
+    // or fewer than the rows of the matrix the hierarchy was built for (they
+    // were carried over, `AmgHierarchy::carry_over`); an index beyond the
+    // coarse level is left out when they are set back
+    // (`AmgHierarchy::set_finest_aggregates`).
     if !sound {
         return Err("the kept AMG hierarchy's matrix is inconsistent".into());
     }
@@ -717,6 +721,47 @@ mod tests {
             .zip(&straight.particles.pos)
             .all(|(a, b)| a[0].to_bits() == b[0].to_bits() && a[1].to_bits() == b[1].to_bits());
         assert!(!same, "a rebuilt hierarchy gives other round-off");
+    }
+
+    /// A hierarchy carried over to a system with another number of unknowns
+    /// (a particle joined or left the free surface since it was built): its
+    /// aggregates then outnumber or undercount the rows of the matrix it was
+    /// built for, and the checkpoint must still load and resume exactly (a
+    /// consistency check that asked for equal lengths refused every such
+    /// file, so a real run's checkpoint could not be resumed).
+    #[test]
+    fn restart_after_the_unknowns_changed_under_a_kept_hierarchy_is_exact() {
+        let solver = SolverParams {
+            ppe_amg_reuse: 6,
+            ..SolverParams::default()
+        };
+        let after = 4;
+        let mut first = dam_break_at(0.02, solver);
+        let mut steps = 0;
+        loop {
+            first.step().expect("step");
+            steps += 1;
+            let kept = first.kept_hierarchy().expect("a kept hierarchy");
+            if kept.aggregate.len() != kept.matrix.n() && !kept.aggregate.is_empty() {
+                break;
+            }
+            assert!(steps < 200, "the unknowns never changed under a kept hierarchy");
+        }
+        let mut straight = dam_break_at(0.02, solver);
+        for _ in 0..steps + after {
+            straight.step().expect("step");
+        }
+        let bytes = encode(&first, "", &RunLoopState::default());
+        let back = decode(&bytes).expect("a carried-over hierarchy loads");
+        let mut resumed = back
+            .state
+            .restore(first.physics, first.solver, first.time_params, first.domain)
+            .expect("restore");
+        assert_eq!(resumed.kept_hierarchy(), first.kept_hierarchy());
+        for _ in 0..after {
+            resumed.step().expect("step");
+        }
+        assert_same_bits(&resumed, &straight);
     }
 
     #[test]
