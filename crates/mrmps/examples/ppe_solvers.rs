@@ -70,6 +70,7 @@ fn compare() {
         let c = PpeCoefficients {
             pairs: res.bind(&[]),
             compressibility_diagonal: 0.0,
+            surface_penalty: &[],
         };
         let sys = assemble_ppe(&p.pos, &p.kind, &surface, &list, &source, &c);
         let n = sys.rhs.len();

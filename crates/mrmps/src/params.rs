@@ -303,6 +303,18 @@ pub struct SolverParams {
     /// a one-size run is not affected). A coarser particle's flag flickering
     /// at a fine wall moves the wall pressure (docs/VALIDATION.md).
     pub surface_hysteresis: f64,
+    /// Half-width δ of the free-surface band of the particles coarser than the
+    /// finest size (surface.rs, [`crate::surface::band_penalty`]; 0: none, a
+    /// one-size run is not affected). Such a particle is free surface (P = 0)
+    /// below n = (β_low − δ) n⁰ instead of β_low n⁰, and between
+    /// (β_low − δ) n⁰ and (β_low + δ) n⁰ its PPE row's diagonal grows
+    /// continuously, so that its pressure goes to zero as its number density
+    /// falls instead of jumping there. In shallow water a coarse particle's
+    /// number density sits at β_low n⁰ (its r_e reaches the surface), and its
+    /// flag flipping every other step moved the fine wall sensor's pressure
+    /// (docs/VALIDATION.md, 2026-12-18). Applies with
+    /// `surface = "vector_and_density"`.
+    pub surface_band: f64,
     /// Quasi-compressibility κ [1/Pa] (0: off): κ ∂P/∂t = −∇·u in backward
     /// Euler, ρκ/Δt² on the PPE diagonal and ρκ/Δt² P^k in the source. A sound
     /// speed c gives κ = 1/(ρc²).
@@ -360,6 +372,7 @@ impl Default for SolverParams {
             surface_beta_high: 0.97,
             clamp_negative_pressure: true,
             surface_hysteresis: 0.0,
+            surface_band: 0.03,
             compressibility: 0.0,
             ppe_tolerance: 1e-6,
             ppe_max_iterations: 20_000,
@@ -558,6 +571,18 @@ impl SolverParams {
             0.0,
             0.5,
         );
+        let (low, high) = (self.surface_beta_low, self.surface_beta_high);
+        if !(self.surface_band >= 0.0 && self.surface_band < low && low + self.surface_band <= high)
+        {
+            is.push(
+                "solver.surface_band",
+                format!(
+                    "{}: must be at least 0, below solver.surface_beta_low = {low} and at most surface_beta_high − surface_beta_low = {}",
+                    self.surface_band,
+                    high - low
+                ),
+            );
+        }
         is.non_negative("solver.compressibility", self.compressibility);
         is.positive("solver.ppe_tolerance", self.ppe_tolerance, "");
         if self.ppe_amg_reuse == 0 {

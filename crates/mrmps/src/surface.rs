@@ -89,6 +89,25 @@ impl SurfaceTest {
     }
 }
 
+/// The factor P of the free-surface band (`solver.surface_band` = δ): a
+/// particle that is not free surface and whose number density is
+/// x = n/n⁰ < β_low + δ gets its PPE row's diagonal (the Laplacian's part)
+/// multiplied by 1 + P with σ = (β_low + δ − x)/(2δ) and P = σ/(1 − σ): 0 at
+/// x = β_low + δ, 1 at β_low, growing without bound towards β_low − δ, where
+/// the particle becomes free surface (P = 0 imposed). Its pressure then falls
+/// to zero continuously as the particle thins out, where the test alone
+/// switches it between a solved pressure and zero in one step. The matrix
+/// changes on its diagonal only, so it stays symmetric positive definite.
+/// Written for this code (a continuous Dirichlet switch); σ stops at
+/// 1 − 1e-6, so P ≤ 1e6.
+pub fn band_penalty(x: f64, beta_low: f64, band: f64) -> f64 {
+    if band <= 0.0 {
+        return 0.0;
+    }
+    let sigma = ((beta_low + band - x) / (2.0 * band)).clamp(0.0, 0.999_999);
+    sigma / (1.0 - sigma)
+}
+
 /// Particles that are on the free surface or have a free-surface particle
 /// within their pair radius r_e,ij.
 pub fn near_surface(
@@ -126,6 +145,31 @@ mod tests {
     use crate::operators::{lattice, number_density};
     use crate::reference::ReferenceValues;
     use crate::resolution::Resolution;
+
+    /// P of the band: 0 above β_low + δ, 1 at β_low, growing without bound
+    /// towards β_low − δ and never decreasing as n falls; 0 without a band.
+    #[test]
+    fn band_penalty_rises_continuously_from_the_interior_to_the_surface() {
+        let (low, band) = (0.8, 0.03);
+        assert_eq!(band_penalty(0.84, low, band), 0.0);
+        assert_eq!(band_penalty(low + band, low, band), 0.0);
+        assert!((band_penalty(low, low, band) - 1.0).abs() < 1e-12);
+        assert!(band_penalty(low - band + 1e-4, low, band) > 100.0);
+        assert!(band_penalty(low - 0.1, low, band) <= 1e6);
+        let xs: Vec<f64> = (0..=100)
+            .map(|k| low + band - k as f64 * 2.0 * band / 100.0)
+            .collect();
+        for w in xs.windows(2) {
+            assert!(band_penalty(w[1], low, band) >= band_penalty(w[0], low, band));
+        }
+        // Continuous: no jump between neighbouring densities inside the band.
+        let (a, b) = (
+            band_penalty(0.805, low, band),
+            band_penalty(0.8051, low, band),
+        );
+        assert!((a - b).abs() < 1e-2);
+        assert_eq!(band_penalty(0.5, low, 0.0), 0.0);
+    }
 
     #[test]
     fn hysteresis_moves_the_thresholds_towards_the_last_flag() {

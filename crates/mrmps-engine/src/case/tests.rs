@@ -521,3 +521,19 @@ mod fuzz {
         }
     }
 }
+
+#[test]
+fn a_surface_band_that_does_not_fit_between_the_thresholds_is_refused() {
+    for bad in [
+        "solver.surface_band=-0.01",
+        "solver.surface_band=0.2",
+        "solver.surface_band=nan",
+    ] {
+        let e = err(GOOD, &[bad]);
+        assert!(
+            e.contains("solver.surface_band") && e.contains("surface_beta_low = 0.8"),
+            "{bad}: {e}"
+        );
+    }
+    assert!(parse(GOOD, &["solver.surface_band=0.05"]).is_ok());
+}

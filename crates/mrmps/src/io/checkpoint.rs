@@ -745,7 +745,10 @@ mod tests {
             if kept.aggregate.len() != kept.matrix.n() && !kept.aggregate.is_empty() {
                 break;
             }
-            assert!(steps < 200, "the unknowns never changed under a kept hierarchy");
+            assert!(
+                steps < 200,
+                "the unknowns never changed under a kept hierarchy"
+            );
         }
         let mut straight = dam_break_at(0.02, solver);
         for _ in 0..steps + after {

@@ -50,6 +50,10 @@ pub struct PpeCoefficients<'a> {
     pub pairs: Pairs<'a>,
     /// ρκ/Δt² of quasi-compressibility [1/m²·…], 0 when off.
     pub compressibility_diagonal: f64,
+    /// Per particle, the factor P_i of the free-surface band
+    /// (`surface::band_penalty`): the Laplacian's part of the row's diagonal is
+    /// multiplied by 1 + P_i (empty: none).
+    pub surface_penalty: &'a [f64],
 }
 
 /// Rows assembled by one parallel task.
@@ -139,6 +143,9 @@ pub fn assemble_ppe_into(
                     block.val.push(-a);
                 }
             }
+            if let Some(&pen) = c.surface_penalty.get(i) {
+                diag += pen * (diag - pairs.row_scale(i) * c.compressibility_diagonal);
+            }
             block.val[diag_at] = diag;
             block.ends.push(block.val.len());
         }
@@ -202,7 +209,53 @@ mod tests {
         PpeCoefficients {
             pairs: res.bind(&[]),
             compressibility_diagonal: 0.0,
+            surface_penalty: &[],
         }
+    }
+
+    /// The free-surface band's factors multiply the Laplacian's part of their
+    /// rows' diagonals and nothing else: the off-diagonal entries, the source
+    /// and the other rows stay, and the matrix stays symmetric.
+    #[test]
+    fn the_surface_band_scales_its_rows_diagonal_only() {
+        let (p, list, r) = small_tank();
+        let res = Resolution::uniform(KernelKind::Zhang2012, r);
+        let surface: Vec<bool> = p.pos.iter().map(|q| q[1] > 0.45).collect();
+        let source: Vec<f64> = (0..p.len()).map(|i| 1.0 + i as f64).collect();
+        let plain = assemble_ppe(
+            &p.pos,
+            &p.kind,
+            &surface,
+            &list,
+            &source,
+            &coefficients(&res),
+        );
+        let penalty: Vec<f64> = (0..p.len())
+            .map(|i| if i % 3 == 0 { 0.5 + i as f64 } else { 0.0 })
+            .collect();
+        let c = PpeCoefficients {
+            surface_penalty: &penalty,
+            ..coefficients(&res)
+        };
+        let banded = assemble_ppe(&p.pos, &p.kind, &surface, &list, &source, &c);
+        assert_eq!(banded.matrix.col, plain.matrix.col);
+        assert_eq!(banded.rhs, plain.rhs);
+        assert_eq!(banded.matrix.asymmetry(), 0.0);
+        let mut scaled = 0;
+        for (u, &i) in plain.particle_of.iter().enumerate() {
+            let (start, end) = (plain.matrix.row_start[u], plain.matrix.row_start[u + 1]);
+            let want = (1.0 + penalty[i as usize]) * plain.matrix.val[start];
+            assert!(
+                (banded.matrix.val[start] - want).abs() <= 1e-12 * want,
+                "row {u}"
+            );
+            assert_eq!(
+                banded.matrix.val[start + 1..end],
+                plain.matrix.val[start + 1..end]
+            );
+            scaled += usize::from(penalty[i as usize] > 0.0);
+        }
+        assert!(scaled > 5, "the test must scale some rows");
     }
 
     /// Dense Gaussian elimination with partial pivoting, for the reference solve.
@@ -339,6 +392,7 @@ mod tests {
             let c = PpeCoefficients {
                 pairs: res.bind(&class),
                 compressibility_diagonal: 0.0,
+                surface_penalty: &[],
             };
             let sys = assemble_ppe(&p.pos, &p.kind, &surface, &list, &source, &c);
             // Exactly symmetric: the shared entry of each pair of sizes.

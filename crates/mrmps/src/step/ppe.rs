@@ -8,12 +8,12 @@ use crate::neighbors::NeighborList;
 use crate::operators::correction::inverse_moment_matrices_into;
 use crate::operators::divergence::{corrected_divergence_into, density_rate_divergence_into};
 use crate::operators::{collect_into, divergence_into, number_density_into};
-use crate::params::{DummyPressure, SourceDivergence, WallSlip};
+use crate::params::{DummyPressure, SourceDivergence, SurfaceDetection, WallSlip};
 use crate::particles::Kind;
 use crate::pressure::assemble::PpeCoefficients;
 use crate::pressure::{assemble_ppe_into, solve_pcg_with, PpeSystem, SolveStats};
 use crate::resolution::Pairs;
-use crate::surface::{asymmetry_into, near_surface_into, SurfaceTest};
+use crate::surface::{asymmetry_into, band_penalty, near_surface_into, SurfaceTest};
 use crate::walls::{fluid_pressure_gradient_into, free_slip_velocity_into, wall_normals_into};
 
 impl StepInputs<'_> {
@@ -29,12 +29,20 @@ impl StepInputs<'_> {
             hysteresis: 0.0,
             ..test
         };
-        // The hysteresis acts on the particles coarser than the finest size
-        // (the size classes run from the finest up).
+        // The hysteresis and the band act on the particles coarser than the
+        // finest size (the size classes run from the finest up).
+        let band = match self.solver.surface {
+            SurfaceDetection::VectorAndDensity => self.solver.surface_band,
+            SurfaceDetection::Vector => 0.0,
+        };
+        let coarser = SurfaceTest {
+            beta_low: test.beta_low - band,
+            ..test
+        };
         s.free_surface.clear();
         s.free_surface.extend((0..p.len()).map(|i| {
             let test = if self.pairs.class_of(i) > 0 {
-                &test
+                &coarser
             } else {
                 &plain
             };
@@ -46,6 +54,15 @@ impl StepInputs<'_> {
                     self.pairs.own(i),
                 )
         }));
+        s.surface_penalty.clear();
+        if band > 0.0 && !self.pairs.is_uniform() {
+            s.surface_penalty.extend((0..p.len()).map(|i| {
+                if s.free_surface[i] || p.kind[i] == Kind::Dummy || self.pairs.class_of(i) == 0 {
+                    return 0.0;
+                }
+                band_penalty(s.n_star[i] / self.pairs.own(i).n0, test.beta_low, band)
+            }));
+        }
     }
 
     fn surface_test(&self) -> SurfaceTest {
@@ -222,6 +239,7 @@ impl StepInputs<'_> {
             pairs: self.pairs,
             compressibility_diagonal: self.physics.density * self.solver.compressibility
                 / (self.dt * self.dt),
+            surface_penalty: &s.surface_penalty,
         };
         assemble_ppe_into(
             system,

@@ -31,6 +31,8 @@ pub(super) struct StepScratch {
     pub asymmetry: Vec<f64>,
     /// Free-surface flags at r*.
     pub free_surface: Vec<bool>,
+    /// The surface band's diagonal factor P_i at r* (empty when off).
+    pub surface_penalty: Vec<f64>,
     /// n^k at r^k, for the density term of eq. 11.
     pub n_k: Vec<f64>,
     /// Whether a particle has a neighbour of another size within r_e,ij.

@@ -398,3 +398,32 @@ fn reordering_changes_the_round_off_only() {
         "{sorted_iterations} iterations against {plain_iterations}"
     );
 }
+
+/// The free-surface band acts on the particles coarser than the finest size
+/// only: a one-size run steps bit for bit alike with any band.
+#[test]
+fn the_surface_band_leaves_a_one_size_run_as_it_is() {
+    let run = |surface_band: f64| {
+        let solver = SolverParams {
+            surface_band,
+            ..SolverParams::default()
+        };
+        let mut sim = dam_break_column(0.02, solver, TimeParams::default());
+        for _ in 0..12 {
+            sim.step().expect("step");
+        }
+        sim
+    };
+    let (without, with) = (run(0.0), run(0.1));
+    assert!(without.particles.max_speed() > 0.05, "the column must move");
+    let bits = |s: &Simulation| -> Vec<u64> {
+        s.particles
+            .pos
+            .iter()
+            .flatten()
+            .chain(&s.particles.pressure)
+            .map(|v| v.to_bits())
+            .collect()
+    };
+    assert_eq!(bits(&without), bits(&with));
+}
