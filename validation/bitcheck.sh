@@ -19,6 +19,10 @@
 # and the frames carry an `id` array, the defaults give
 # validation/bitcheck_reorder.txt (the same on 1 and 2 threads), and with
 # `--set solver.reorder_every=0` the time series hash as in bitcheck_tol6.txt.
+# Since the coarser particles have a free-surface band (`solver.surface_band`
+# = 0.03, issue 14) the defaults give validation/bitcheck_band.txt (only the
+# three-size run's last two frames differ), and `--set solver.surface_band=0`
+# gives bitcheck_reorder.txt again.
 set -euo pipefail
 bin=${1:-target/release/mrmps}
 shift || true
