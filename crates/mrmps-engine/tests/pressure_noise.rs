@@ -1,4 +1,4 @@
-//! The pressure-noise guard of issue 14: the coarse dam break (H/d = 30, the
+//! The pressure-noise guards of issue 14. First: the coarse dam break (H/d = 30, the
 //! shipped case at spacing scale 4) to t = 1.45 s (t* = 5.86) with the shipped
 //! defaults, and the raw scatter of P1 over t* ∈ [3, 5.5] as `mrmps validate`
 //! measures it (validation/noise.rs), its negative share and its plateau.
@@ -28,13 +28,20 @@ const P1_NEGATIVE_SHARE_BOUND: f64 = 0.025;
 /// Lowest mean raw P1 over t* ∈ [3, 5.5] [ρgH] (the experiment: 0.544).
 const P1_PLATEAU_LOWER_BOUND: f64 = 0.44;
 
-#[test]
-fn coarse_dam_break_p1_noise_and_level_stay_within_their_bounds() {
-    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cases/dam_break_single.toml");
+/// P1's raw scatter, negative share and plateau (t* 3-5.5) of `case_file`
+/// at `scale` to t = 1.45 s with the defaults.
+fn p1_noise(case_file: &str, scale: f64) -> (f64, f64, f64) {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../cases")
+        .join(case_file);
     // No frames: the probes are all this test reads.
     let overrides = ["time.end=1.45".to_string(), "time.frame_interval=10".into()];
-    let case = case::load_scaled(&file, &overrides, 4.0).unwrap().case;
-    let dir = std::env::temp_dir().join(format!("mrmps-noise-guard-{}", std::process::id()));
+    let case = case::load_scaled(&file, &overrides, scale).unwrap().case;
+    let dir = std::env::temp_dir().join(format!(
+        "mrmps-noise-guard-{}-{}",
+        case.name,
+        std::process::id()
+    ));
     let mut runner = Runner::start(&case, &dir, &RunOptions::default()).unwrap();
     runner.run(&mut Silent).unwrap();
     let (header, rows) = mrmps::io::read_csv(&dir.join(output::TIMESERIES)).unwrap();
@@ -53,7 +60,15 @@ fn coarse_dam_break_p1_noise_and_level_stay_within_their_bounds() {
     std::fs::remove_dir_all(&dir).ok();
     let scatter = noise.raw_scatter.expect("the run covers t* 3-5.5");
     let negative = noise.negative_share.expect("P1 rises");
-    println!("P1 raw scatter {scatter:.3} ρgH, negative share {negative:.3}, plateau {plateau:.3}");
+    println!(
+        "{case_file} at scale {scale}: P1 raw scatter {scatter:.3} ρgH, negative share {negative:.3}, plateau {plateau:.3}"
+    );
+    (scatter, negative, plateau)
+}
+
+#[test]
+fn coarse_dam_break_p1_noise_and_level_stay_within_their_bounds() {
+    let (scatter, negative, plateau) = p1_noise("dam_break_single.toml", 4.0);
     assert!(
         scatter < P1_RAW_SCATTER_BOUND,
         "P1 raw scatter {scatter:.3} ρgH above its bound {P1_RAW_SCATTER_BOUND}"
@@ -65,5 +80,26 @@ fn coarse_dam_break_p1_noise_and_level_stay_within_their_bounds() {
     assert!(
         plateau > P1_PLATEAU_LOWER_BOUND,
         "P1 plateau {plateau:.3} ρgH below its bound {P1_PLATEAU_LOWER_BOUND}"
+    );
+}
+
+/// Raw P1 scatter bound of the three-size dam break at scale 2 [ρgH].
+const MULTI_P1_RAW_SCATTER_BOUND: f64 = 0.26;
+
+/// The three-size dam break (`cases/dam_break_multi.toml` at scale 2: sizes
+/// 0.04, 0.02 and 0.01 m, the finest at the wall) to 1.45 s: its wall sensor
+/// sits among fine particles, and coarser particles whose free-surface flag
+/// flipped in the shallow water at the wall made it twice as noisy as the
+/// single run's. With the free-surface band (`solver.surface_band` = 0.03) an
+/// ensemble of four (docs/VALIDATION.md, 2026-12-18) reads 0.179 ± 0.024
+/// (members 0.153-0.212), without it 0.325 ± 0.013; the bound lies about
+/// three standard deviations above the first and below the second. This
+/// run is the ensemble's first member. About 60 s in release on one thread.
+#[test]
+fn three_size_dam_break_p1_noise_stays_within_its_bound() {
+    let (scatter, _, _) = p1_noise("dam_break_multi.toml", 2.0);
+    assert!(
+        scatter < MULTI_P1_RAW_SCATTER_BOUND,
+        "three-size P1 raw scatter {scatter:.3} ρgH above its bound {MULTI_P1_RAW_SCATTER_BOUND}"
     );
 }
