@@ -313,7 +313,8 @@ pub struct SolverParams {
     /// number density sits at β_low n⁰ (its r_e reaches the surface), and its
     /// flag flipping every other step moved the fine wall sensor's pressure
     /// (docs/VALIDATION.md, 2026-12-18). Applies with
-    /// `surface = "vector_and_density"`.
+    /// `surface = "vector_and_density"`; the band is narrowed to
+    /// min(δ, β_low, β_high − β_low) so that it stays between 0 and β_high.
     pub surface_band: f64,
     /// Quasi-compressibility κ [1/Pa] (0: off): κ ∂P/∂t = −∇·u in backward
     /// Euler, ρκ/Δt² on the PPE diagonal and ρκ/Δt² P^k in the source. A sound
@@ -571,18 +572,7 @@ impl SolverParams {
             0.0,
             0.5,
         );
-        let (low, high) = (self.surface_beta_low, self.surface_beta_high);
-        if !(self.surface_band >= 0.0 && self.surface_band < low && low + self.surface_band <= high)
-        {
-            is.push(
-                "solver.surface_band",
-                format!(
-                    "{}: must be at least 0, below solver.surface_beta_low = {low} and at most surface_beta_high − surface_beta_low = {}",
-                    self.surface_band,
-                    high - low
-                ),
-            );
-        }
+        is.in_range("solver.surface_band", self.surface_band, 0.0, 0.5);
         is.non_negative("solver.compressibility", self.compressibility);
         is.positive("solver.ppe_tolerance", self.ppe_tolerance, "");
         if self.ppe_amg_reuse == 0 {

@@ -523,17 +523,16 @@ mod fuzz {
 }
 
 #[test]
-fn a_surface_band_that_does_not_fit_between_the_thresholds_is_refused() {
+fn a_surface_band_outside_its_range_is_refused() {
     for bad in [
         "solver.surface_band=-0.01",
-        "solver.surface_band=0.2",
+        "solver.surface_band=0.6",
         "solver.surface_band=nan",
     ] {
         let e = err(GOOD, &[bad]);
-        assert!(
-            e.contains("solver.surface_band") && e.contains("surface_beta_low = 0.8"),
-            "{bad}: {e}"
-        );
+        assert!(e.contains("solver.surface_band"), "{bad}: {e}");
     }
     assert!(parse(GOOD, &["solver.surface_band=0.05"]).is_ok());
+    // The default band must not make other legal thresholds fail: it narrows.
+    assert!(parse(GOOD, &["solver.surface_beta_low=0.95"]).is_ok());
 }

@@ -32,7 +32,12 @@ impl StepInputs<'_> {
         // The hysteresis and the band act on the particles coarser than the
         // finest size (the size classes run from the finest up).
         let band = match self.solver.surface {
-            SurfaceDetection::VectorAndDensity => self.solver.surface_band,
+            SurfaceDetection::VectorAndDensity => self
+                .solver
+                .surface_band
+                .min(test.beta_low)
+                .min(test.beta_high - test.beta_low)
+                .max(0.0),
             SurfaceDetection::Vector => 0.0,
         };
         let coarser = SurfaceTest {
