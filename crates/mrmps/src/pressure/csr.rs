@@ -93,9 +93,24 @@ impl CsrMatrix {
             .sum()
     }
 
-    /// The diagonal.
+    /// The diagonal. A row whose first entry is its diagonal (as the PPE
+    /// assembly stores every row) is read at that entry, the others are
+    /// searched: the search of every row, once a step for the kept
+    /// hierarchy's smoother, took 1.5 % of a late dam-break step (perf).
+    /// Columns appear at most once per row (the assembly's and the Galerkin
+    /// product's rows), so both give the same value.
     pub fn diagonal(&self) -> Vec<f64> {
-        (0..self.n()).map(|i| self.get(i, i)).collect()
+        (0..self.n())
+            .map(|i| {
+                let start = self.row_start[i];
+                if start < self.row_start[i + 1] && self.col[start] as usize == i {
+                    debug_assert_eq!(self.get(i, i), self.val[start], "row {i}: diagonal twice");
+                    self.val[start]
+                } else {
+                    self.get(i, i)
+                }
+            })
+            .collect()
     }
 
     /// Largest |A_ij − A_ji| over stored entries, relative to the largest |A_ij|.
