@@ -97,15 +97,9 @@ impl Particles {
                 next += 1;
             }
         }
-        keep_flagged(&mut self.pos, keep);
-        keep_flagged(&mut self.vel, keep);
-        keep_flagged(&mut self.pressure, keep);
-        keep_flagged(&mut self.kind, keep);
-        keep_flagged(&mut self.spacing, keep);
-        keep_flagged(&mut self.number_density, keep);
-        keep_flagged(&mut self.free_surface, keep);
-        keep_flagged(&mut self.wall_ref, keep);
-        keep_flagged(&mut self.id, keep);
+        for column in self.columns() {
+            column.keep_flagged(keep);
+        }
         self.renumber_wall_refs(&new_index);
     }
 
@@ -123,16 +117,26 @@ impl Particles {
             );
             new_index[i as usize] = k as u32;
         }
-        permute_values(&mut self.pos, order);
-        permute_values(&mut self.vel, order);
-        permute_values(&mut self.pressure, order);
-        permute_values(&mut self.kind, order);
-        permute_values(&mut self.spacing, order);
-        permute_values(&mut self.number_density, order);
-        permute_values(&mut self.free_surface, order);
-        permute_values(&mut self.wall_ref, order);
-        permute_values(&mut self.id, order);
+        for column in self.columns() {
+            column.permute(order);
+        }
         self.renumber_wall_refs(&new_index);
+    }
+
+    /// Every per-particle array, for the operations that move or drop
+    /// particles (`retain`, `permute`): a new array added here follows both.
+    fn columns(&mut self) -> [&mut dyn Column; 9] {
+        [
+            &mut self.pos,
+            &mut self.vel,
+            &mut self.pressure,
+            &mut self.kind,
+            &mut self.spacing,
+            &mut self.number_density,
+            &mut self.free_surface,
+            &mut self.wall_ref,
+            &mut self.id,
+        ]
     }
 
     /// The dummies' wall references after the particles moved: old index
@@ -217,6 +221,21 @@ impl Particles {
 pub(crate) fn keep_flagged<T>(v: &mut Vec<T>, keep: &[bool]) {
     let mut flag = keep.iter();
     v.retain(|_| *flag.next().unwrap_or(&true));
+}
+
+/// One per-particle array of [`Particles`], whatever its element type.
+trait Column {
+    fn keep_flagged(&mut self, keep: &[bool]);
+    fn permute(&mut self, order: &[u32]);
+}
+
+impl<T: Copy> Column for Vec<T> {
+    fn keep_flagged(&mut self, keep: &[bool]) {
+        keep_flagged(self, keep);
+    }
+    fn permute(&mut self, order: &[u32]) {
+        permute_values(self, order);
+    }
 }
 
 /// Puts a per-particle array in the order of [`Particles::permute`]: entry k
