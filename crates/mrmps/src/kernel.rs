@@ -17,17 +17,15 @@ impl KernelKind {
     /// W(r; r_e) for `0 <= r < r_e`, zero outside (eq. 3 or eq. 4).
     #[inline]
     pub fn weight(self, r: f64, re: f64) -> f64 {
-        if r >= re {
-            return 0.0;
-        }
-        match self {
+        let w = match self {
             KernelKind::Zhang2012 => re / (0.85 * r + 0.15 * re) - 1.0,
             KernelKind::Koshizuka1998 => {
                 // Singular at r = 0; two particles on top of each other are a
                 // failed run, but the kernel itself must not return infinity.
                 re / r.max(1e-12 * re) - 1.0
             }
-        }
+        };
+        within(r, re, w)
     }
 }
 
@@ -35,10 +33,7 @@ impl KernelKind {
     /// dW/dr for `0 <= r < r_e`, zero outside.
     #[inline]
     pub fn derivative(self, r: f64, re: f64) -> f64 {
-        if r >= re {
-            return 0.0;
-        }
-        match self {
+        let d = match self {
             KernelKind::Zhang2012 => {
                 let q = 0.85 * r + 0.15 * re;
                 -0.85 * re / (q * q)
@@ -47,7 +42,8 @@ impl KernelKind {
                 let r = r.max(1e-12 * re);
                 -re / (r * r)
             }
-        }
+        };
+        within(r, re, d)
     }
 }
 
@@ -55,10 +51,7 @@ impl KernelKind {
     /// d²W/dr² for `0 < r < r_e`, zero outside.
     #[inline]
     pub fn second_derivative(self, r: f64, re: f64) -> f64 {
-        if r >= re {
-            return 0.0;
-        }
-        match self {
+        let d = match self {
             KernelKind::Zhang2012 => {
                 let q = 0.85 * r + 0.15 * re;
                 2.0 * 0.85 * 0.85 * re / (q * q * q)
@@ -67,7 +60,8 @@ impl KernelKind {
                 let r = r.max(1e-12 * re);
                 2.0 * re / (r * r * r)
             }
-        }
+        };
+        within(r, re, d)
     }
 
     /// The weight of a pair in the Laplacian of `form` at distance r (0 beyond
@@ -82,14 +76,37 @@ impl KernelKind {
         match form {
             LaplacianWeight::Kernel => self.weight(r, re),
             LaplacianWeight::HigherOrder => {
-                if r >= re {
-                    return 0.0;
-                }
-                let r = r.max(1e-12 * re);
-                self.second_derivative(r, re) - self.derivative(r, re) / r
+                let rr = r.max(1e-12 * re);
+                within(
+                    r,
+                    re,
+                    self.second_derivative(rr, re) - self.derivative(rr, re) / rr,
+                )
             }
         }
     }
+}
+
+/// `value` for r < r_e, else 0: computed as a select, not a branch. The
+/// operators walk neighbour lists built with a skin, so about a third of
+/// their pairs lie beyond r_e in no order a branch predictor could learn; an
+/// early return for them cost 2.9 million mispredicted branches in 17 late
+/// steps of the H/d 60 dam break (callgrind's branch simulation), more than
+/// evaluating the kernel for every pair.
+#[inline]
+fn within(r: f64, re: f64, value: f64) -> f64 {
+    value_or_zero(r < re, value)
+}
+
+/// `value` when `keep`, else +0.0, by masking its bits: the baseline x86-64
+/// target has no conditional move for floating-point registers, so the
+/// compiler turns a select of two f64 (even one marked unpredictable, or
+/// this mask, which it recognises as a select) into a branch; the mask is
+/// hidden from it.
+#[inline]
+pub fn value_or_zero(keep: bool, value: f64) -> f64 {
+    let mask = std::hint::black_box(u64::from(keep)).wrapping_neg();
+    f64::from_bits(value.to_bits() & mask)
 }
 
 /// Which weight the Laplacian (eq. 8, 17; the viscous term and the PPE) sums.

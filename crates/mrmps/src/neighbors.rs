@@ -133,7 +133,11 @@ impl SubList {
                     } else {
                         &limit[class[i] as usize * classes..][..classes]
                     };
-                    for &j in of.of(i) {
+                    // Without a branch on the distance, as `keep_within`.
+                    let candidates = of.of(i);
+                    let mut at = block.long.len();
+                    block.long.resize(at + candidates.len(), 0);
+                    for &j in candidates {
                         let q = pos[j as usize];
                         let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
                         let c = if class.is_empty() {
@@ -141,10 +145,10 @@ impl SubList {
                         } else {
                             class[j as usize] as usize
                         };
-                        if dx * dx + dy * dy < row[c] {
-                            block.long.push(j);
-                        }
+                        block.long[at] = j;
+                        at += usize::from(dx * dx + dy * dy < row[c]);
                     }
+                    block.long.truncate(at);
                     block.long_ends.push(block.long.len());
                 }
             });
@@ -222,32 +226,33 @@ impl PairLists {
                 for i in range {
                     let p = pos[i];
                     let ci = class_of(i);
+                    let me = i as u32;
                     for (c, grid) in grids.iter().enumerate() {
                         let r = 0.5 * (long[ci] + long[c]);
+                        let r2 = r * r;
                         match short {
-                            None => grid.scan(p, r, |j, _| {
-                                if j as usize != i {
-                                    block.long.push(j);
-                                }
+                            None => grid.scan_rows(p, r, |js, qs| {
+                                keep_within(&mut block.long, js, qs, p, me, r2);
                             }),
                             Some(short) if !needs_long(i) => {
                                 let rs = 0.5 * (short[ci] + short[c]);
-                                grid.scan(p, rs, |j, _| {
-                                    if j as usize != i {
-                                        block.short.push(j);
-                                    }
+                                let rs2 = rs * rs;
+                                grid.scan_rows(p, rs, |js, qs| {
+                                    keep_within(&mut block.short, js, qs, p, me, rs2);
                                 });
                             }
                             Some(short) => {
                                 let rs = 0.5 * (short[ci] + short[c]);
                                 let rs2 = rs * rs;
-                                grid.scan(p, r, |j, d2| {
-                                    if j as usize != i {
-                                        block.long.push(j);
-                                        if d2 < rs2 {
-                                            block.short.push(j);
-                                        }
-                                    }
+                                grid.scan_rows(p, r, |js, qs| {
+                                    keep_within_two(
+                                        (&mut block.long, &mut block.short),
+                                        js,
+                                        qs,
+                                        p,
+                                        me,
+                                        (r2, rs2),
+                                    );
                                 });
                             }
                         }
@@ -392,11 +397,11 @@ impl Grid {
         cy * self.dims[0] + cx
     }
 
-    /// Calls `found(j, d²)` for every member j closer than `radius` to `p`, in
-    /// cell order.
+    /// Calls `row(members, positions)` for each row of cells that may hold a
+    /// member closer than `radius` to `p`, with the members of the cells of
+    /// that row in the square around p, in cell order.
     #[inline]
-    fn scan(&self, p: [f64; 2], radius: f64, mut found: impl FnMut(u32, f64)) {
-        let r2 = radius * radius;
+    fn scan_rows(&self, p: [f64; 2], radius: f64, mut row: impl FnMut(&[u32], &[[f64; 2]])) {
         let lo = self.cell_coords([p[0] - radius, p[1] - radius]);
         let hi = self.cell_coords([p[0] + radius, p[1] + radius]);
         let (nx, ny) = (self.dims[0] as i64, self.dims[1] as i64);
@@ -405,21 +410,55 @@ impl Grid {
         }
         let (x0, x1) = (lo[0].max(0) as usize, hi[0].min(nx - 1) as usize);
         for y in lo[1].max(0) as usize..=hi[1].min(ny - 1) as usize {
-            let row = y * self.dims[0];
-            // The cells of one row are contiguous in `sorted`.
-            let range = self.cell_start[row + x0]..self.cell_start[row + x1 + 1];
-            for (&j, q) in self.sorted[range.clone()]
-                .iter()
-                .zip(&self.sorted_pos[range])
-            {
-                let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
-                let d2 = dx * dx + dy * dy;
-                if d2 < r2 {
-                    found(j, d2);
-                }
-            }
+            let first = y * self.dims[0];
+            let range = self.cell_start[first + x0]..self.cell_start[first + x1 + 1];
+            row(&self.sorted[range.clone()], &self.sorted_pos[range]);
         }
     }
+}
+
+/// Appends to `out`, in order, the candidates `js` (at `qs`) other than `me`
+/// closer to `p` than √r2. Written without a branch on the distance: about a
+/// third of the candidates of a 3 × 3 block of cells are neighbours, in no
+/// order a branch predictor could learn; each candidate is written and the end
+/// of the list moves on only past the kept ones.
+#[inline]
+fn keep_within(out: &mut Vec<u32>, js: &[u32], qs: &[[f64; 2]], p: [f64; 2], me: u32, r2: f64) {
+    let mut at = out.len();
+    out.resize(at + js.len(), 0);
+    for (&j, q) in js.iter().zip(qs) {
+        let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+        out[at] = j;
+        at += usize::from((dx * dx + dy * dy < r2) & (j != me));
+    }
+    out.truncate(at);
+}
+
+/// [`keep_within`] into two lists at once: (long, short) with the squared
+/// radii (r2, rs2), rs2 ≤ r2, so that the short list is the long one filtered.
+#[inline]
+fn keep_within_two(
+    (long, short): (&mut Vec<u32>, &mut Vec<u32>),
+    js: &[u32],
+    qs: &[[f64; 2]],
+    p: [f64; 2],
+    me: u32,
+    (r2, rs2): (f64, f64),
+) {
+    let (mut at, mut at_short) = (long.len(), short.len());
+    long.resize(at + js.len(), 0);
+    short.resize(at_short + js.len(), 0);
+    for (&j, q) in js.iter().zip(qs) {
+        let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+        let d2 = dx * dx + dy * dy;
+        let other = j != me;
+        long[at] = j;
+        at += usize::from((d2 < r2) & other);
+        short[at_short] = j;
+        at_short += usize::from((d2 < rs2) & other);
+    }
+    long.truncate(at);
+    short.truncate(at_short);
 }
 
 /// Particles per parallel task of the list builders.

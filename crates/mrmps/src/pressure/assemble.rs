@@ -12,6 +12,7 @@
 //! last bit (docs/METHOD.md §4). The solution is that of the unscaled system. With one
 //! size s = 1.
 
+use crate::kernel::value_or_zero;
 use crate::neighbors::NeighborList;
 use crate::particles::Kind;
 use crate::resolution::Pairs;
@@ -105,16 +106,14 @@ pub fn assemble_ppe_into(
     // over the neighbour list, then the blocks are joined in order. Each row
     // holds its diagonal first, then its neighbours in list order.
     let pairs = &c.pairs;
-    // The coefficient a_ij of a pair within r_e,lap,ij that is not a dummy (its
-    // distance computed once), or `None`.
+    // The coefficient a_ij of a pair (0 beyond r_e,lap,ij, where the kernel
+    // vanishes) and whether it couples: within r_e,lap,ij and not a dummy.
     let coupling = |i: usize, j: usize| {
-        if kind[j] == Kind::Dummy {
-            return None;
-        }
         let d = [pos[j][0] - pos[i][0], pos[j][1] - pos[i][1]];
         let d2 = d[0] * d[0] + d[1] * d[1];
         let pair = pairs.pair(i, j);
-        (d2 < pair.re_lap * pair.re_lap).then(|| pairs.ppe_coefficient_of(pair, d2.sqrt()))
+        let couples = (kind[j] != Kind::Dummy) & (d2 < pair.re_lap * pair.re_lap);
+        (pairs.ppe_coefficient_of(pair, d2.sqrt()), couples)
     };
     blocks.resize_with(
         particle_of.len().div_ceil(ROWS_PER_CHUNK),
@@ -131,18 +130,27 @@ pub fn assemble_ppe_into(
             block.col.push(unknown_of[i]);
             block.val.push(0.0);
             let mut diag = pairs.row_scale(i) * c.compressibility_diagonal;
-            for &j in list.of(i) {
+            // Without a branch on the pair: about a fifth of the list's pairs
+            // (its skin) and the neighbours on the free surface drop out, in
+            // no order a branch predictor could learn (1.6 million
+            // mispredicted branches in 17 late steps of the H/d 60 dam break,
+            // callgrind). Every pair is written at `at`, which moves on past
+            // the stored ones only.
+            let neighbours = list.of(i);
+            let mut at = block.col.len();
+            block.col.resize(at + neighbours.len(), 0);
+            block.val.resize(at + neighbours.len(), 0.0);
+            for &j in neighbours {
                 let j = j as usize;
-                let Some(a) = coupling(i, j) else {
-                    continue;
-                };
-                diag += a;
+                let (a, couples) = coupling(i, j);
+                diag += value_or_zero(couples, a);
                 let u = unknown_of[j];
-                if u != u32::MAX {
-                    block.col.push(u);
-                    block.val.push(-a);
-                }
+                block.col[at] = u;
+                block.val[at] = -a;
+                at += usize::from(couples & (u != u32::MAX));
             }
+            block.col.truncate(at);
+            block.val.truncate(at);
             if let Some(&pen) = c.surface_penalty.get(i) {
                 diag += pen * (diag - pairs.row_scale(i) * c.compressibility_diagonal);
             }
