@@ -22,6 +22,7 @@ pub mod io;
 pub mod kernel;
 pub mod neighbors;
 pub mod operators;
+pub mod parallel;
 pub mod params;
 pub mod particles;
 pub mod pressure;

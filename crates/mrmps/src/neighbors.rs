@@ -291,13 +291,14 @@ fn join_blocks(
     list.radius = radius;
     list.start.clear();
     list.start.push(0);
-    list.index.clear();
+    let mut base = 0;
     for block in blocks {
         let (ends, out) = part(block);
-        let base = list.index.len();
         list.start.extend(ends.iter().map(|e| base + e));
-        list.index.extend_from_slice(out);
+        base += out.len();
     }
+    let parts: Vec<&[u32]> = blocks.iter().map(|b| part(b).1.as_slice()).collect();
+    crate::parallel::concat_into(&mut list.index, &parts);
 }
 
 /// A cell grid over a subset of the particles, cells of side `cell`, with the

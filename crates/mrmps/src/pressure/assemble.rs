@@ -160,14 +160,15 @@ pub fn assemble_ppe_into(
     });
     matrix.row_start.clear();
     matrix.row_start.push(0);
-    matrix.col.clear();
-    matrix.val.clear();
+    let mut base = 0;
     for block in blocks.iter() {
-        let base = matrix.col.len();
         matrix.row_start.extend(block.ends.iter().map(|e| base + e));
-        matrix.col.extend_from_slice(&block.col);
-        matrix.val.extend_from_slice(&block.val);
+        base += block.col.len();
     }
+    let cols: Vec<&[u32]> = blocks.iter().map(|b| b.col.as_slice()).collect();
+    let vals: Vec<&[f64]> = blocks.iter().map(|b| b.val.as_slice()).collect();
+    crate::parallel::concat_into(&mut matrix.col, &cols);
+    crate::parallel::concat_into(&mut matrix.val, &vals);
     rhs.clear();
     rhs.extend(
         particle_of
