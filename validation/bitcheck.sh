@@ -22,7 +22,11 @@
 # Since the coarser particles have a free-surface band (`solver.surface_band`
 # = 0.03, issue 14) the defaults give validation/bitcheck_band.txt (only the
 # three-size run's last two frames differ), and `--set solver.surface_band=0`
-# gives bitcheck_reorder.txt again.
+# gives bitcheck_reorder.txt again. Since the PPE's mat-vec sums each row in
+# four partial sums (pressure/csr.rs, issue 15, 2026-12-18) the round-off
+# changes again and the defaults give validation/bitcheck_rowsum4.txt (the same
+# on 1 and 2 threads); the code just before it (commit 7f91663) still gives
+# bitcheck_band.txt.
 set -euo pipefail
 bin=${1:-target/release/mrmps}
 shift || true

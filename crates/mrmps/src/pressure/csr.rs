@@ -78,11 +78,22 @@ impl CsrMatrix {
     #[inline]
     pub fn row_dot(&self, i: usize, x: &[f64]) -> f64 {
         let row = self.row_start[i]..self.row_start[i + 1];
-        let mut s = 0.0;
-        for (&c, &v) in self.col[row.clone()].iter().zip(&self.val[row]) {
-            s += v * x[c as usize];
+        let (col, val) = (&self.col[row.clone()], &self.val[row]);
+        // Four partial sums: one running sum is a chain of dependent additions
+        // (four cycles each), which bounds a row of ~50 entries, not the loads.
+        let mut s = [0.0; 4];
+        let (cols, vals) = (col.chunks_exact(4), val.chunks_exact(4));
+        let (col_tail, val_tail) = (cols.remainder(), vals.remainder());
+        for (c, v) in cols.zip(vals) {
+            for k in 0..4 {
+                s[k] += v[k] * x[c[k] as usize];
+            }
         }
-        s
+        let mut total = (s[0] + s[1]) + (s[2] + s[3]);
+        for (&c, &v) in col_tail.iter().zip(val_tail) {
+            total += v * x[c as usize];
+        }
+        total
     }
 
     /// Entry (i, j), 0 when not stored.
