@@ -126,6 +126,29 @@ pub enum LaplacianWeight {
 mod tests {
     use super::*;
 
+    /// The masked cut-off gives +0.0 itself, bit for bit, so that a sum over
+    /// pairs beyond r_e is the same as one that skips them.
+    #[test]
+    fn the_cut_off_is_exactly_positive_zero() {
+        let re = 2.1;
+        for k in [KernelKind::Zhang2012, KernelKind::Koshizuka1998] {
+            for r in [re, re * (1.0 + 1e-15), 1.5 * re, 1e300, f64::INFINITY] {
+                assert_eq!(k.weight(r, re).to_bits(), 0, "{k:?} {r}");
+                assert_eq!(k.derivative(r, re).to_bits(), 0, "{k:?} {r}");
+                assert_eq!(k.second_derivative(r, re).to_bits(), 0, "{k:?} {r}");
+                for form in [LaplacianWeight::Kernel, LaplacianWeight::HigherOrder] {
+                    assert_eq!(k.laplacian_weight(form, r, re).to_bits(), 0);
+                }
+            }
+            assert!(k.weight(0.999 * re, re) > 0.0);
+        }
+        assert_eq!(value_or_zero(true, -2.5), -2.5);
+        assert_eq!(value_or_zero(true, f64::MIN_POSITIVE), f64::MIN_POSITIVE);
+        for v in [-2.5, -0.0, f64::NAN, f64::NEG_INFINITY] {
+            assert_eq!(value_or_zero(false, v).to_bits(), 0, "{v}");
+        }
+    }
+
     #[test]
     fn derivative_matches_a_central_difference() {
         let re = 2.1;

@@ -412,6 +412,7 @@ impl Grid {
         let (x0, x1) = (lo[0].max(0) as usize, hi[0].min(nx - 1) as usize);
         for y in lo[1].max(0) as usize..=hi[1].min(ny - 1) as usize {
             let first = y * self.dims[0];
+            // The cells of one row are contiguous in `sorted`.
             let range = self.cell_start[first + x0]..self.cell_start[first + x1 + 1];
             row(&self.sorted[range.clone()], &self.sorted_pos[range]);
         }
