@@ -87,7 +87,7 @@ impl KernelKind {
     }
 }
 
-/// `value` for r < r_e, else 0: computed as a select, not a branch. The
+/// `value` for r < r_e, else 0, without a branch ([`value_or_zero`]). The
 /// operators walk neighbour lists built with a skin, so about a third of
 /// their pairs lie beyond r_e in no order a branch predictor could learn; an
 /// early return for them cost 2.9 million mispredicted branches in 17 late

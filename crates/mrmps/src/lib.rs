@@ -12,7 +12,8 @@
 //! - [`pressure`]: the PPE (eq. 11), its assembly and its CG solve;
 //! - [`stabilizers`]: collision and the lattice-restoring pair force;
 //! - [`step`]: the time loop; [`params`]: every option and its default;
-//! - [`probes`], [`analysis`], [`io`]: measurements and file formats.
+//! - [`probes`], [`analysis`], [`io`]: measurements and file formats;
+//!   [`parallel`]: the parallel join of the lists each task fills.
 #![warn(missing_docs)]
 
 pub mod analysis;
