@@ -104,7 +104,7 @@ fn within(r: f64, re: f64, value: f64) -> f64 {
 /// this mask, which it recognises as a select) into a branch; the mask is
 /// hidden from it.
 #[inline]
-pub fn value_or_zero(keep: bool, value: f64) -> f64 {
+pub(crate) fn value_or_zero(keep: bool, value: f64) -> f64 {
     let mask = std::hint::black_box(u64::from(keep)).wrapping_neg();
     f64::from_bits(value.to_bits() & mask)
 }
