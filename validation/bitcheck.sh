@@ -26,7 +26,11 @@
 # four partial sums (pressure/csr.rs, issue 15, 2026-12-18) the round-off
 # changes again and the defaults give validation/bitcheck_rowsum4.txt (the same
 # on 1 and 2 threads); the code just before it (commit 7f91663) still gives
-# bitcheck_band.txt.
+# bitcheck_band.txt. Since the dummy particles get no neighbour list of their
+# own (issue 15, 2026-12-18, late: no operator reads their rows) their
+# number density in the frames is 0 after the first step, so the frames hash
+# as in validation/bitcheck_dummyrows.txt, while the time series and every
+# other array of the frames are those of bitcheck_rowsum4.txt bit for bit.
 set -euo pipefail
 bin=${1:-target/release/mrmps}
 shift || true

@@ -33,8 +33,10 @@ impl Simulation {
         // (measured before `check_state` may remove particles and shift indices).
         // The sorting is kept for the next step's check of its moves.
         self.sized_isolated.clear();
-        self.sized_isolated
-            .extend((0..self.particles.len()).map(|i| short.of(i).is_empty()));
+        let kind = &self.particles.kind;
+        self.sized_isolated.extend(
+            (0..self.particles.len()).map(|i| kind[i] == Kind::Fluid && short.of(i).is_empty()),
+        );
         let (bulk_speed, isolated_speed) = self.max_speeds();
         self.check_state()?;
         let max_speed = bulk_speed.max(isolated_speed);

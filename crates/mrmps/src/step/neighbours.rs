@@ -1,6 +1,6 @@
 //! Stage "neighbours": the cell-list search at r^k.
 
-use crate::neighbors::{NeighborList, PairLists, SubList};
+use crate::neighbors::{NeighborList, PairLists, RowLists, SubList};
 use crate::params::SolverParams;
 use crate::particles::Kind;
 use crate::resolution::Resolution;
@@ -112,8 +112,16 @@ pub(super) fn find_neighbours(
     lists.has_short = short_radius.iter().zip(&long_radius).all(|(s, l)| s < l);
     let short = lists.has_short.then_some(short_radius.as_slice());
     // The long list serves the Laplacian of the fluid (predict) and the PPE rows
-    // of fluid and wall particles: the dummies' own rows need only the short one.
-    lists
-        .lists
-        .rebuild(pos, class, &long_radius, short, |i| kind[i] != Kind::Dummy);
+    // of fluid and wall particles, the short one the other operators' rows of
+    // fluid and wall particles. A dummy's own rows are read by nothing: it has
+    // no PPE row, is never free surface, and takes its pressure from its wall
+    // particle (ppe.rs, boundary_pressure); it enters the fluid's and the
+    // walls' sums through their lists. So the dummies get no list of their own
+    // (16 % of the particles of the H/d 120 dam break, 28 % of the three-size
+    // one), and their number density reads 0.
+    let rows = |i: usize| match kind[i] {
+        Kind::Dummy => RowLists::Neither,
+        Kind::Fluid | Kind::Wall => RowLists::LongAndShort,
+    };
+    lists.lists.rebuild(pos, class, &long_radius, short, rows);
 }
