@@ -86,7 +86,7 @@ pub fn build(pos: &[[f64; 2]], radius: f64) -> NeighborList {
 /// fixed (class by class, then cell order), so it does not depend on threads.
 pub fn build_by_size(pos: &[[f64; 2]], class: &[u8], radius: &[f64]) -> NeighborList {
     let mut lists = PairLists::default();
-    lists.rebuild(pos, class, radius, None, |_| RowLists::LongAndShort);
+    lists.rebuild(pos, class, radius, None, |_| true);
     lists.long
 }
 
@@ -159,17 +159,6 @@ impl SubList {
     }
 }
 
-/// Which of a particle's own lists a search builds ([`PairLists::rebuild`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum RowLists {
-    /// Both (the long one alone when no short radii are asked for).
-    LongAndShort,
-    /// The short one only (the long one when no short radii are asked for).
-    Short,
-    /// Neither: the particle's rows are read by no operator.
-    Neither,
-}
-
 /// A long and a short neighbour list found in one search, with the buffers that
 /// the next search reuses (a step that allocated its lists afresh spent 5 % of
 /// its time in page faults).
@@ -200,19 +189,16 @@ impl PairLists {
     /// than (short[c_i] + short[c_j])/2, each radius at most its long one. One
     /// scan of the cells finds both: the short list is the long one filtered,
     /// in the same order, as [`NeighborList::within_by_size`] would give it.
-    /// `rows(i)` says which of particle i's own lists are wanted
-    /// ([`RowLists`]): with a short list, a particle with
-    /// [`RowLists::Short`] gets an empty long list and its scan covers the
-    /// short radius only; a particle with [`RowLists::Neither`] is not scanned
-    /// and gets two empty lists. Either way it stays in the lists of the
-    /// particles around it.
+    /// A particle without `has_rows(i)` is not scanned and gets two empty
+    /// lists (the dummy particles: no operator reads their own sums); it stays
+    /// in the lists of the particles around it.
     pub fn rebuild(
         &mut self,
         pos: &[[f64; 2]],
         class: &[u8],
         long: &[f64],
         short: Option<&[f64]>,
-        rows: impl Fn(usize) -> RowLists + Sync,
+        has_rows: impl Fn(usize) -> bool + Sync,
     ) {
         let n = pos.len();
         let classes = if class.is_empty() { 1 } else { long.len() };
@@ -238,8 +224,7 @@ impl PairLists {
                 block.clear();
                 let range = b * PARTICLES_PER_CHUNK..((b + 1) * PARTICLES_PER_CHUNK).min(n);
                 for i in range {
-                    let row = rows(i);
-                    if row == RowLists::Neither {
+                    if !has_rows(i) {
                         block.long_ends.push(block.long.len());
                         block.short_ends.push(block.short.len());
                         continue;
@@ -254,13 +239,6 @@ impl PairLists {
                             None => grid.scan_rows(p, r, |js, qs| {
                                 keep_within(&mut block.long, js, qs, p, me, r2);
                             }),
-                            Some(short) if row == RowLists::Short => {
-                                let rs = 0.5 * (short[ci] + short[c]);
-                                let rs2 = rs * rs;
-                                grid.scan_rows(p, rs, |js, qs| {
-                                    keep_within(&mut block.short, js, qs, p, me, rs2);
-                                });
-                            }
                             Some(short) => {
                                 let rs = 0.5 * (short[ci] + short[c]);
                                 let rs2 = rs * rs;
@@ -613,11 +591,11 @@ mod tests {
         assert_eq!(one.index, direct.index);
     }
 
-    /// Rows with `Short` get no long list and the same short list as with
-    /// both; rows with `Neither` get neither; the others both, as if every
-    /// row had both.
+    /// Rows without `has_rows` get no lists; the others get the lists they
+    /// get when every row has them, and the short list is the long one
+    /// filtered, in its order.
     #[test]
-    fn rows_that_need_no_long_list_keep_their_short_one() {
+    fn rows_left_out_get_no_lists_and_change_no_other() {
         let mut rng = rand::rngs::StdRng::seed_from_u64(3);
         let n = 700;
         let pos: Vec<[f64; 2]> = (0..n)
@@ -626,33 +604,20 @@ mod tests {
         let class: Vec<u8> = (0..n).map(|_| rng.random_range(0..2u8)).collect();
         let (long, short) = ([0.12, 0.2], [0.05, 0.09]);
         let mut all = PairLists::default();
-        all.rebuild(&pos, &class, &long, Some(&short), |_| {
-            RowLists::LongAndShort
-        });
+        all.rebuild(&pos, &class, &long, Some(&short), |_| true);
         let mut some = PairLists::default();
-        let rows = |i: usize| match i % 3 {
-            0 => RowLists::Short,
-            1 => RowLists::LongAndShort,
-            _ => RowLists::Neither,
-        };
-        some.rebuild(&pos, &class, &long, Some(&short), rows);
+        some.rebuild(&pos, &class, &long, Some(&short), |i| i % 3 != 0);
         let mut skipped = 0;
         for i in 0..n {
-            if i % 3 == 2 {
-                assert!(some.short.of(i).is_empty() && some.long.of(i).is_empty());
-                skipped += all.short.of(i).len();
-                continue;
-            }
-            assert_eq!(some.short.of(i), all.short.of(i), "particle {i}");
             if i % 3 == 0 {
-                assert!(some.long.of(i).is_empty(), "particle {i}");
+                assert!(some.short.of(i).is_empty() && some.long.of(i).is_empty());
                 skipped += all.long.of(i).len();
             } else {
+                assert_eq!(some.short.of(i), all.short.of(i), "particle {i}");
                 assert_eq!(some.long.of(i), all.long.of(i), "particle {i}");
             }
         }
         assert!(skipped > 0);
-        // The short list is the long one filtered, in its order.
         let direct = all.long.within_by_size(&pos, &class, &short);
         assert_eq!(direct.start, all.short.start);
         assert_eq!(direct.index, all.short.index);

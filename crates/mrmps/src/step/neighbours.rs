@@ -1,6 +1,6 @@
 //! Stage "neighbours": the cell-list search at r^k.
 
-use crate::neighbors::{NeighborList, PairLists, RowLists, SubList};
+use crate::neighbors::{NeighborList, PairLists, SubList};
 use crate::params::SolverParams;
 use crate::particles::Kind;
 use crate::resolution::Resolution;
@@ -24,7 +24,7 @@ pub(super) struct NeighbourLists {
 
 impl NeighbourLists {
     /// The list for the Laplacian (eq. 8) and the PPE; empty for dummy
-    /// particles when the short list is built.
+    /// particles (as is [`Self::short`]).
     pub(super) fn long(&self) -> &NeighborList {
         &self.lists.long
     }
@@ -119,9 +119,7 @@ pub(super) fn find_neighbours(
     // walls' sums through their lists. So the dummies get no list of their own
     // (16 % of the particles of the H/d 120 dam break, 28 % of the three-size
     // one), and their number density reads 0.
-    let rows = |i: usize| match kind[i] {
-        Kind::Dummy => RowLists::Neither,
-        Kind::Fluid | Kind::Wall => RowLists::LongAndShort,
-    };
-    lists.lists.rebuild(pos, class, &long_radius, short, rows);
+    lists
+        .lists
+        .rebuild(pos, class, &long_radius, short, |i| kind[i] != Kind::Dummy);
 }
