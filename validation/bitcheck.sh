@@ -31,6 +31,9 @@
 # number density in the frames is 0 after the first step, so the frames hash
 # as in validation/bitcheck_dummyrows.txt, while the time series and every
 # other array of the frames are those of bitcheck_rowsum4.txt bit for bit.
+# Since γ = 0.005 is the default (issue 14, 2026-12-18, late) the defaults
+# give validation/bitcheck_gamma005.txt, and `--set solver.gamma=0.01` gives
+# bitcheck_dummyrows.txt again.
 set -euo pipefail
 bin=${1:-target/release/mrmps}
 shift || true

@@ -6,13 +6,17 @@
 //! The dam break is chaotic after the impact, so the bounds come from an
 //! ensemble of six runs that differ only in round-off
 //! (validation/noise_ensemble.sh, docs/VALIDATION.md "Pressure noise:
-//! ensembles"): with the defaults of 2026-12-17 (shifting on, no density term
-//! under the surface) the raw scatter is 0.153 ± 0.016 ρgH (members 0.138-0.176),
-//! the negative share 0.9 ± 0.4 % (0.3-1.3 %) and the plateau 0.473 ± 0.013
-//! (0.452-0.490); this run reads 0.148, 1.3 % and 0.471 (the ensemble's build
-//! rounded the dummies' hydrostatic step differently). Each bound is about
-//! three standard deviations beyond the mean; the old defaults (scatter 0.274 ±
-//! 0.046, 4.0 % negative, plateau 0.429) fail all three. About 30 s in release.
+//! ensembles" and "half the density term"). With the defaults of 2026-12-17
+//! (shifting on, no density term under the surface) the raw scatter was
+//! 0.153 ± 0.016 ρgH (members 0.138-0.176), the negative share 0.9 ± 0.4 %
+//! and the plateau 0.473 ± 0.013, and the bounds were set about three standard
+//! deviations beyond those means. With γ = 0.005 (the default since
+//! 2026-12-18, late) the ensemble reads 0.167 ± 0.020 (members 0.150-0.196),
+//! 0.5 ± 0.4 % and 0.504 ± 0.010, and this run 0.187, 0.8 % and 0.496: the
+//! scatter bound, kept, now lies 1.7 standard deviations above the mean, and
+//! the plateau's was raised from 0.44 to 0.47 (three below the new mean). The
+//! old defaults (scatter 0.274 ± 0.046, 4.0 % negative, plateau 0.429) fail
+//! all three. About 30 s in release.
 
 use mrmps_engine::output;
 use mrmps_engine::runner::Silent;
@@ -26,7 +30,7 @@ const P1_RAW_SCATTER_BOUND: f64 = 0.20;
 /// Share of negative raw P1 samples after the rise.
 const P1_NEGATIVE_SHARE_BOUND: f64 = 0.025;
 /// Lowest mean raw P1 over t* ∈ [3, 5.5] [ρgH] (the experiment: 0.544).
-const P1_PLATEAU_LOWER_BOUND: f64 = 0.44;
+const P1_PLATEAU_LOWER_BOUND: f64 = 0.47;
 
 /// P1's raw scatter, negative share and plateau (t* 3-5.5) of `case_file`
 /// at `scale` to t = 1.45 s with the defaults.
@@ -93,8 +97,8 @@ const MULTI_P1_RAW_SCATTER_BOUND: f64 = 0.26;
 /// single run's. With the free-surface band (`solver.surface_band` = 0.03) an
 /// ensemble of four (docs/VALIDATION.md, 2026-12-18) reads 0.179 ± 0.024
 /// (members 0.153-0.212), without it 0.325 ± 0.013; the bound lies about
-/// three standard deviations above the first and below the second. This
-/// run is the ensemble's first member. About 60 s in release on one thread.
+/// three standard deviations above the first and below the second. With
+/// γ = 0.005 three members read 0.193 ± 0.021, and this run 0.182. About 60 s in release on one thread.
 #[test]
 fn three_size_dam_break_p1_noise_stays_within_its_bound() {
     let (scatter, _, _) = p1_noise("dam_break_multi.toml", 2.0);

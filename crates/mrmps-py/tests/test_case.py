@@ -13,15 +13,15 @@ from conftest import A1, CASES, cli_binary
 
 
 def test_load_applies_overrides_and_scale():
-    case = mrmps.Case.load(A1, overrides={"solver.gamma": 0.005, "time.end": 0.5}, spacing_scale=4)
+    case = mrmps.Case.load(A1, overrides={"solver.gamma": 0.02, "time.end": 0.5}, spacing_scale=4)
     assert case.name == "hydrostatic_a1"
     assert case.file == str(A1)
     assert case.spacing == pytest.approx(0.04)
     assert case.end_time == 0.5
     assert case.spacing_scale == 4
-    assert case.overrides == ["solver.gamma=0.005", "time.end=0.5"]
+    assert case.overrides == ["solver.gamma=0.02", "time.end=0.5"]
     assert case.probes == ["p_y0.1", "p_y0.5", "h_x0.5"]
-    assert "gamma = 0.005" in case.toml
+    assert "gamma = 0.02" in case.toml
 
 
 def test_overrides_as_strings_equal_overrides_as_dict():

@@ -240,7 +240,15 @@ pub struct SolverParams {
     pub laplacian: LaplacianWeight,
     /// γ of the mixed PPE source (eq. 11). Its density term γρ/Δt²·(n − n⁰)/n⁰
     /// takes the current adaptive step (with the step ceiling instead, the
-    /// H/d = 60 dam break runs away at 2.03 s; docs/VALIDATION.md).
+    /// H/d = 60 dam break runs away at 2.03 s; docs/VALIDATION.md). Default
+    /// 0.005, half the paper's 0.01: on the dam break the density term pulls
+    /// the wall pressure's level down and makes its negative samples, and a
+    /// term that grows as 1/Δt² weighs more as the particles get finer; at
+    /// 0.005 the H/d 60 P1 plateau rises from 0.472 to 0.506 (experiment
+    /// 0.544), its negative samples fall from 2.4 % to 0.9 % and its first
+    /// peak rises from 0.49 to 0.59, the H/d 120 raw scatter falls from 0.23
+    /// to 0.20, and both still tanks keep their figures (docs/VALIDATION.md,
+    /// issue 14, 2026-12-18, late).
     pub gamma: f64,
     /// γ of eq. 11 for particles with a neighbour of another size within r_e,ij.
     /// Their number density is off by up to ±10 % on a perfect two-size lattice
@@ -356,7 +364,7 @@ impl Default for SolverParams {
             re_factor: 2.1,
             re_lap_factor: 4.0,
             laplacian: LaplacianWeight::Kernel,
-            gamma: 0.01,
+            gamma: 0.005,
             gamma_mixed: 0.0,
             gamma_near_surface: 0.0,
             source_divergence: SourceDivergence::Eq7,
