@@ -98,7 +98,8 @@ const MULTI_P1_RAW_SCATTER_BOUND: f64 = 0.26;
 /// ensemble of four (docs/VALIDATION.md, 2026-12-18) reads 0.179 ± 0.024
 /// (members 0.153-0.212), without it 0.325 ± 0.013; the bound lies about
 /// three standard deviations above the first and below the second. With
-/// γ = 0.005 three members read 0.193 ± 0.021, and this run 0.182. About 60 s in release on one thread.
+/// γ = 0.005 three members read 0.193 ± 0.021, and this run 0.182. About
+/// 60 s in release on one thread.
 #[test]
 fn three_size_dam_break_p1_noise_stays_within_its_bound() {
     let (scatter, _, _) = p1_noise("dam_break_multi.toml", 2.0);
