@@ -33,7 +33,11 @@
 # other array of the frames are those of bitcheck_rowsum4.txt bit for bit.
 # Since γ = 0.005 is the default (issue 14, 2026-12-18, late) the defaults
 # give validation/bitcheck_gamma005.txt, and `--set solver.gamma=0.01` gives
-# bitcheck_dummyrows.txt again.
+# bitcheck_dummyrows.txt again. Since the AMG smoother's Jacobi weight is
+# 0.95 instead of 0.67 (pressure/amg.rs, issue 15, 2026-12-18, night: fewer
+# PPE iterations, the same tolerance) the defaults give
+# validation/bitcheck_jacobi095.txt (the same on 1 and 2 threads); the code
+# before it (commit 94affd3) gives bitcheck_gamma005.txt.
 set -euo pipefail
 bin=${1:-target/release/mrmps}
 shift || true

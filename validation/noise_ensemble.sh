@@ -14,10 +14,12 @@
 # Courant number (default: the case's 0.2). CASE= another dam-break case file
 # (e.g. cases/dam_break_multi.toml; default cases/dam_break_single.toml),
 # BIN= a built mrmps to use instead of building target/release/mrmps, JOBS=
-# how many members run at once (default 2).
+# how many members run at once (default 2), FIRST= the first member to run
+# (default 0: members FIRST..N-1 run, all N are summarised, so an ensemble can
+# be grown).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-[ $# -ge 4 ] || { sed -n 2,17p "$0"; exit 2; }
+[ $# -ge 4 ] || { sed -n 2,20p "$0"; exit 2; }
 name=$1; scale=$2; end=$3; n=$4; shift 4
 OUT=${OUT:-runs/noise_ensemble}
 mkdir -p "$OUT"
@@ -39,9 +41,9 @@ member() {
   fi
   "$BIN" validate "$OUT/${name}_e$k" >/dev/null 2>&1 || true
 }
-for ((k = 0; k < n; k++)); do
+for ((k = ${FIRST:-0}; k < n; k++)); do
   member "$k" "$@" &
-  if (( k % JOBS == JOBS - 1 )); then wait; fi
+  if (( (k - ${FIRST:-0}) % JOBS == JOBS - 1 )); then wait; fi
 done
 wait
 python3 validation/noise_ensemble.py "$OUT" "$name" "$n" "$*"

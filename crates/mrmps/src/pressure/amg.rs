@@ -32,7 +32,15 @@ pub struct AmgSettings {
     pub strength: f64,
     /// Levels stop coarsening at this many unknowns, solved directly.
     pub coarse_size: usize,
-    /// Damping ω of the Jacobi smoother.
+    /// Damping ω of the Jacobi smoother. 0.95, not the 2/3 that is optimal
+    /// for smoothing a Poisson problem on a grid: with plain aggregation the
+    /// coarse correction leaves more of the error to the smoother, and the
+    /// stronger sweep cuts the CG iterations (H/d 120 dam break from 1.2 s:
+    /// 7.02 → 6.00 a step; the three-size case at scale 2: 9.43 → 7.04; the
+    /// still tank from zero at H/d 30-240: 11-14 → 10-12; docs/PERFORMANCE.md).
+    /// The PPE matrix is diagonally dominant with a positive diagonal, and so
+    /// are its Galerkin coarse matrices, so the eigenvalues of D⁻¹A lie in
+    /// [0, 2] (Gershgorin) and any ω ≤ 1 leaves the sweep non-expansive.
     pub jacobi_weight: f64,
     /// Jacobi sweeps before and after the coarse correction.
     pub sweeps: usize,
@@ -52,7 +60,7 @@ impl Default for AmgSettings {
         Self {
             strength: 0.25,
             coarse_size: 200,
-            jacobi_weight: 0.67,
+            jacobi_weight: 0.95,
             sweeps: 1,
             coarse_scale: 1.0,
             max_levels: 20,
@@ -602,6 +610,41 @@ mod tests {
         }
         assert!(count.iter().all(|&k| (1..=4).contains(&k)));
         assert!(h.operator_complexity < 2.0, "{}", h.operator_complexity);
+    }
+
+    #[test]
+    fn coarse_levels_of_a_diagonally_dominant_m_matrix_stay_dominant() {
+        // The smoother's weight 0.95 relies on it at every level: the Galerkin
+        // sums of an M-matrix with non-negative row sums keep both properties.
+        // A 30 × 30 grid with uneven weights and a Dirichlet edge.
+        let side = 30;
+        let n = side * side;
+        let mut rows: Vec<Vec<(u32, f64)>> = vec![Vec::new(); n];
+        let weight = |i: usize, j: usize| 0.2 + ((i * 31 + j * 17) % 23) as f64 / 7.0;
+        for y in 0..side {
+            for x in 0..side {
+                let i = y * side + x;
+                let mut diagonal = if y == side - 1 { weight(i, n) } else { 0.0 };
+                for (dx, dy) in [(-1i64, 0i64), (1, 0), (0, -1), (0, 1)] {
+                    let (xx, yy) = (x as i64 + dx, y as i64 + dy);
+                    if (0..side as i64).contains(&xx) && (0..side as i64).contains(&yy) {
+                        let j = yy as usize * side + xx as usize;
+                        let w = weight(i.min(j), i.max(j));
+                        rows[i].push((j as u32, -w));
+                        diagonal += w;
+                    }
+                }
+                rows[i].insert(0, (i as u32, diagonal));
+            }
+        }
+        let a = CsrMatrix::from_rows(rows);
+        assert!(a.least_dominance() >= 0.0);
+        let h = AmgHierarchy::build(&a, AmgSettings::default());
+        assert!(h.level_count() >= 3, "levels {:?}", h.sizes);
+        for (depth, level) in h.levels.iter().enumerate() {
+            let margin = level.coarse.least_dominance();
+            assert!(margin >= -1e-12, "level {}: {margin}", depth + 1);
+        }
     }
 
     #[test]

@@ -124,6 +124,31 @@ impl CsrMatrix {
             .collect()
     }
 
+    /// The least diagonal dominance over the rows, min_i (a_ii − Σ_{j≠i} |a_ij|) / a_ii:
+    /// ≥ 0 when every row is diagonally dominant with a positive diagonal
+    /// (−∞ for a row whose diagonal is not positive). For such a matrix the
+    /// eigenvalues of D⁻¹A lie in [0, 2] (Gershgorin), which bounds the Jacobi
+    /// weight of the AMG smoother (amg.rs).
+    pub fn least_dominance(&self) -> f64 {
+        (0..self.n())
+            .map(|i| {
+                let (mut diagonal, mut off) = (0.0, 0.0);
+                for k in self.row_start[i]..self.row_start[i + 1] {
+                    if self.col[k] as usize == i {
+                        diagonal += self.val[k];
+                    } else {
+                        off += self.val[k].abs();
+                    }
+                }
+                if diagonal > 0.0 {
+                    (diagonal - off) / diagonal
+                } else {
+                    f64::NEG_INFINITY
+                }
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// Largest |A_ij − A_ji| over stored entries, relative to the largest |A_ij|.
     pub fn asymmetry(&self) -> f64 {
         let mut worst: f64 = 0.0;

@@ -427,3 +427,24 @@ fn the_surface_band_leaves_a_one_size_run_as_it_is() {
     };
     assert_eq!(bits(&without), bits(&with));
 }
+
+/// The AMG smoother's weight (pressure/amg.rs, 0.95) is safe because the PPE
+/// matrix is diagonally dominant with a positive diagonal: checked at every
+/// step of a collapsing column, through the impact on the far wall.
+#[test]
+fn the_ppe_matrix_stays_diagonally_dominant_as_the_column_collapses() {
+    let mut sim = dam_break_column(0.02, SolverParams::default(), TimeParams::default());
+    let mut least = f64::INFINITY;
+    while sim.time < 0.5 {
+        sim.step().expect("step");
+        let margin = sim.system.matrix.least_dominance();
+        assert!(
+            margin >= -1e-12,
+            "step {}: a row is short of dominance by {margin}",
+            sim.step_count
+        );
+        least = least.min(margin);
+    }
+    // Rows away from the surface are exactly balanced (a Laplacian's row sums).
+    assert!(least < 1e-9, "{least}");
+}
