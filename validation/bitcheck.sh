@@ -37,7 +37,9 @@
 # 0.95 instead of 0.67 (pressure/amg.rs, issue 15, 2026-12-18, night: fewer
 # PPE iterations, the same tolerance) the defaults give
 # validation/bitcheck_jacobi095.txt (the same on 1 and 2 threads); the code
-# before it (commit 94affd3) gives bitcheck_gamma005.txt.
+# before it (commit 94affd3) gives bitcheck_gamma005.txt. The file holds the
+# hashes since the dummies' number density is 0 in frame 0 too (the same
+# session): commit d75716d differs from it in the four frame_00000 lines only.
 set -euo pipefail
 bin=${1:-target/release/mrmps}
 shift || true

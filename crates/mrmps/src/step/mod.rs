@@ -280,6 +280,17 @@ impl Simulation {
         let list = neighbors::build_by_size(&sim.particles.pos, &class, &radii);
         sim.particles.number_density =
             number_density(&sim.particles.pos, &list, &sim.resolution.bind(&class));
+        // The dummies read 0 from the start, as after every step: no operator
+        // reads their own sums, so the step computes none (neighbors.rs).
+        let p = &mut sim.particles;
+        for (n, _) in p
+            .number_density
+            .iter_mut()
+            .zip(&p.kind)
+            .filter(|(_, &k)| k == Kind::Dummy)
+        {
+            *n = 0.0;
+        }
         Ok(sim)
     }
 

@@ -448,3 +448,22 @@ fn the_ppe_matrix_stays_diagonally_dominant_as_the_column_collapses() {
     // Rows away from the surface are exactly balanced (a Laplacian's row sums).
     assert!(least < 1e-9, "{least}");
 }
+
+/// The dummies' number density reads 0 in the output from the first frame on
+/// (no operator reads their own sums, so the step computes none), and the
+/// other particles' is the lattice's.
+#[test]
+fn dummies_show_no_number_density_from_the_start() {
+    let mut sim = dam_break_column(0.02, SolverParams::default(), TimeParams::default());
+    for step in 0..3 {
+        let p = &sim.particles;
+        for i in 0..p.len() {
+            let n = p.number_density[i];
+            match p.kind[i] {
+                Kind::Dummy => assert_eq!(n, 0.0, "step {step}, dummy {i}"),
+                _ => assert!(n > 0.0, "step {step}, particle {i}: {n}"),
+            }
+        }
+        sim.step().expect("step");
+    }
+}
