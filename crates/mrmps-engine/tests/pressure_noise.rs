@@ -14,8 +14,11 @@
 //! 2026-12-18, late) the ensemble reads 0.167 ± 0.020 (members 0.150-0.196),
 //! 0.5 ± 0.4 % and 0.504 ± 0.010, and this run 0.187, 0.8 % and 0.496: the
 //! scatter bound, kept, now lies 1.7 standard deviations above the mean, and
-//! the plateau's was raised from 0.44 to 0.47 (three below the new mean). The
-//! old defaults (scatter 0.274 ± 0.046, 4.0 % negative, plateau 0.429) fail
+//! the plateau's was raised from 0.44 to 0.47 (three below the new mean).
+//! With the AMG smoother's weight at 0.95 (2026-12-18, night) the ensemble
+//! reads 0.159 ± 0.015 (members 0.145-0.188), 0.7 ± 0.8 % and 0.501 ± 0.010,
+//! and this run 0.145, 0.8 % and 0.506: the scatter bound lies 2.7 standard
+//! deviations above the mean again. The old defaults (scatter 0.274 ± 0.046, 4.0 % negative, plateau 0.429) fail
 //! all three. About 30 s in release.
 
 use mrmps_engine::output;
@@ -98,7 +101,9 @@ const MULTI_P1_RAW_SCATTER_BOUND: f64 = 0.26;
 /// ensemble of four (docs/VALIDATION.md, 2026-12-18) reads 0.179 ± 0.024
 /// (members 0.153-0.212), without it 0.325 ± 0.013; the bound lies about
 /// three standard deviations above the first and below the second. With
-/// γ = 0.005 three members read 0.193 ± 0.021, and this run 0.182. About
+/// γ = 0.005 three members read 0.193 ± 0.021, and this run 0.182; with the
+/// smoother's weight at 0.95 four members 0.184 ± 0.015 (0.171-0.204), and
+/// this run 0.177. About
 /// 60 s in release on one thread.
 #[test]
 fn three_size_dam_break_p1_noise_stays_within_its_bound() {
