@@ -18,8 +18,8 @@
 //! With the AMG smoother's weight at 0.95 (2026-12-18, night) the ensemble
 //! reads 0.159 ± 0.015 (members 0.145-0.188), 0.7 ± 0.8 % and 0.501 ± 0.010,
 //! and this run 0.145, 0.8 % and 0.506: the scatter bound lies 2.7 standard
-//! deviations above the mean again. The old defaults (scatter 0.274 ± 0.046, 4.0 % negative, plateau 0.429) fail
-//! all three. About 30 s in release.
+//! deviations above the mean again. The old defaults (scatter 0.274 ± 0.046,
+//! 4.0 % negative, plateau 0.429) fail all three. About 30 s in release.
 
 use mrmps_engine::output;
 use mrmps_engine::runner::Silent;

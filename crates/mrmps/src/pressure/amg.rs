@@ -38,9 +38,10 @@ pub struct AmgSettings {
     /// stronger sweep cuts the CG iterations (H/d 120 dam break from 1.2 s:
     /// 7.02 → 6.00 a step; the three-size case at scale 2: 9.43 → 7.04; the
     /// still tank from zero at H/d 30-240: 11-14 → 10-12; docs/PERFORMANCE.md).
-    /// The PPE matrix is diagonally dominant with a positive diagonal, and so
-    /// are its Galerkin coarse matrices, so the eigenvalues of D⁻¹A lie in
-    /// [0, 2] (Gershgorin) and any ω ≤ 1 leaves the sweep non-expansive.
+    /// The PPE matrix is an M-matrix whose rows are diagonally dominant, and
+    /// the Galerkin sums keep both properties on every coarse level (tests
+    /// here and in step/tests.rs), so the eigenvalues of D⁻¹A lie in [0, 2]
+    /// (Gershgorin) and any ω ≤ 1 leaves the sweep non-expansive.
     pub jacobi_weight: f64,
     /// Jacobi sweeps before and after the coarse correction.
     pub sweeps: usize,

@@ -283,13 +283,10 @@ impl Simulation {
         // The dummies read 0 from the start, as after every step: no operator
         // reads their own sums, so the step computes none (neighbors.rs).
         let p = &mut sim.particles;
-        for (n, _) in p
-            .number_density
-            .iter_mut()
-            .zip(&p.kind)
-            .filter(|(_, &k)| k == Kind::Dummy)
-        {
-            *n = 0.0;
+        for (n, &kind) in p.number_density.iter_mut().zip(&p.kind) {
+            if kind == Kind::Dummy {
+                *n = 0.0;
+            }
         }
         Ok(sim)
     }

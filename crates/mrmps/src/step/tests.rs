@@ -429,10 +429,11 @@ fn the_surface_band_leaves_a_one_size_run_as_it_is() {
 }
 
 /// The AMG smoother's weight (pressure/amg.rs, 0.95) is safe because the PPE
-/// matrix is diagonally dominant with a positive diagonal: checked at every
-/// step of a collapsing column, through the impact on the far wall.
+/// matrix is an M-matrix (no positive off-diagonal entry) with diagonally
+/// dominant rows: checked at every step of a collapsing column, through the
+/// impact on the far wall.
 #[test]
-fn the_ppe_matrix_stays_diagonally_dominant_as_the_column_collapses() {
+fn the_ppe_matrix_stays_a_diagonally_dominant_m_matrix_as_the_column_collapses() {
     let mut sim = dam_break_column(0.02, SolverParams::default(), TimeParams::default());
     let mut least = f64::INFINITY;
     while sim.time < 0.5 {
@@ -444,6 +445,17 @@ fn the_ppe_matrix_stays_diagonally_dominant_as_the_column_collapses() {
             sim.step_count
         );
         least = least.min(margin);
+        let a = &sim.system.matrix;
+        for i in 0..a.n() {
+            for k in a.row_start[i]..a.row_start[i + 1] {
+                let off = a.col[k] as usize != i;
+                assert!(
+                    !off || a.val[k] <= 0.0,
+                    "row {i}: off-diagonal {}",
+                    a.val[k]
+                );
+            }
+        }
     }
     // Rows away from the surface are exactly balanced (a Laplacian's row sums).
     assert!(least < 1e-9, "{least}");
