@@ -38,8 +38,10 @@
 # PPE iterations, the same tolerance) the defaults give
 # validation/bitcheck_jacobi095.txt (the same on 1 and 2 threads); the code
 # before it (commit 94affd3) gives bitcheck_gamma005.txt. The file holds the
-# hashes since the dummies' number density is 0 in frame 0 too (the same
-# session): commit d75716d differs from it in the four frame_00000 lines only.
+# hashes since the dummies get no list of their own in frame 0 either, so
+# their number density is the empty sum (−0.0) there as in every later frame
+# (the same session): commit d75716d differs from it in the four
+# frame_00000 lines only.
 set -euo pipefail
 bin=${1:-target/release/mrmps}
 shift || true

@@ -103,8 +103,7 @@ const MULTI_P1_RAW_SCATTER_BOUND: f64 = 0.26;
 /// three standard deviations above the first and below the second. With
 /// γ = 0.005 three members read 0.193 ± 0.021, and this run 0.182; with the
 /// smoother's weight at 0.95 four members 0.184 ± 0.015 (0.171-0.204), and
-/// this run 0.177. About
-/// 60 s in release on one thread.
+/// this run 0.177. About 60 s in release on one thread.
 #[test]
 fn three_size_dam_break_p1_noise_stays_within_its_bound() {
     let (scatter, _, _) = p1_noise("dam_break_multi.toml", 2.0);

@@ -246,9 +246,10 @@ pub struct SolverParams {
     /// term that grows as 1/Δt² weighs more as the particles get finer; at
     /// 0.005 the H/d 60 P1 plateau rises from 0.472 to 0.506 (experiment
     /// 0.544), its negative samples fall from 2.4 % to 0.9 % and its first
-    /// peak rises from 0.49 to 0.59, the H/d 120 raw scatter falls from 0.23
-    /// to 0.20, and both still tanks keep their figures (docs/VALIDATION.md,
-    /// issue 14, 2026-12-18, late).
+    /// peak rises from 0.49 to 0.59 (four members each; eight members with
+    /// γ = 0.005 read 0.510, 1.2 % and 0.556), the H/d 120 raw scatter falls
+    /// from 0.23 to 0.20, and both still tanks keep their figures
+    /// (docs/VALIDATION.md, issue 14, 2026-12-18, late and night).
     pub gamma: f64,
     /// γ of eq. 11 for particles with a neighbour of another size within r_e,ij.
     /// Their number density is off by up to ±10 % on a perfect two-size lattice

@@ -277,17 +277,18 @@ impl Simulation {
         };
         let class = sim.resolution.classify(&sim.particles.spacing);
         let radii: Vec<f64> = sim.resolution.sizes.iter().map(|s| s.re_lap).collect();
-        let list = neighbors::build_by_size(&sim.particles.pos, &class, &radii);
-        sim.particles.number_density =
-            number_density(&sim.particles.pos, &list, &sim.resolution.bind(&class));
-        // The dummies read 0 from the start, as after every step: no operator
-        // reads their own sums, so the step computes none (neighbors.rs).
-        let p = &mut sim.particles;
-        for (n, &kind) in p.number_density.iter_mut().zip(&p.kind) {
-            if kind == Kind::Dummy {
-                *n = 0.0;
-            }
-        }
+        // The dummies get no list of their own, as in every step
+        // (step/neighbours.rs), so their number density reads 0 from the start.
+        let mut lists = neighbors::PairLists::default();
+        let kind = &sim.particles.kind;
+        lists.rebuild(&sim.particles.pos, &class, &radii, None, |i| {
+            kind[i] != Kind::Dummy
+        });
+        sim.particles.number_density = number_density(
+            &sim.particles.pos,
+            &lists.long,
+            &sim.resolution.bind(&class),
+        );
         Ok(sim)
     }
 
