@@ -448,6 +448,21 @@ impl Runner {
         check_output_dir(dir)?;
         let io_err = |e: std::io::Error| RunError::Io(format!("{}: {e}", dir.display()));
         let mut state = ck.run_loop;
+        // A changed output or frame interval applies from the checkpoint on:
+        // the stored schedule would otherwise keep the old cadence until its
+        // next due time (a row every 0.1 s asked to become one every step
+        // would write nothing before t0 + 0.1 s). Unchanged, the schedule is
+        // the stored one, so that a resumed run is the straight one bit for bit.
+        let stored = case::parse_str(&ck.case_toml, &label, &[], 1.0)
+            .map_err(|e| RunError::BadInput(e.to_string()))?
+            .case
+            .time;
+        if case.time.output_interval != stored.output_interval {
+            state.next_row = t0 + case.time.output_interval;
+        }
+        if case.time.frame_interval != stored.frame_interval {
+            state.next_frame = t0 + case.time.frame_interval;
+        }
         if let Some(every) = opts.checkpoint_every {
             state.checkpoint_every = every;
             state.next_checkpoint = t0 + every;

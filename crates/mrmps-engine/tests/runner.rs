@@ -119,3 +119,36 @@ fn a_bad_output_directory_is_refused_before_any_step() {
     assert!(err.to_string().contains("cannot be written"), "{err}");
     let _ = std::fs::remove_file(file);
 }
+
+#[test]
+fn a_resumed_run_writes_rows_and_frames_at_a_changed_interval_from_the_checkpoint_on() {
+    let case = coarse_a1(0.04);
+    let dir = out_dir("rescheduled");
+    let opts = RunOptions::default();
+    let mut runner = Runner::start(&case, &dir, &opts).unwrap();
+    let mut stopper = Count {
+        stop_after: Some((5, opts.stop.clone())),
+        ..Count::default()
+    };
+    assert_eq!(runner.run(&mut stopper).unwrap(), Outcome::Interrupted(2));
+    let t0 = runner.simulation().time;
+    // The stored schedule's next row is at 0.005 s, after several steps; a row
+    // at every step and a frame every 0.002 s are asked from here on.
+    let set = [
+        "time.output_interval=1e-9".to_string(),
+        "time.frame_interval=0.002".to_string(),
+        "time.end=0.02".to_string(),
+    ];
+    let mut runner = Runner::resume(&dir, None, &set, &RunOptions::default()).unwrap();
+    let mut seen = Count::default();
+    assert_eq!(runner.run(&mut seen).unwrap(), Outcome::Completed);
+    assert_eq!(seen.rows as u64, seen.steps, "one row at every step");
+    let t1 = runner.simulation().time;
+    let expected = ((t1 - t0) / 0.002 + 1e-9).floor() as usize;
+    assert!(
+        seen.frames.len() == expected,
+        "{} frames between t = {t0} and {t1} s at 0.002 s",
+        seen.frames.len()
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}
