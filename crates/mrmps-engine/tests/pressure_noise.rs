@@ -4,22 +4,14 @@
 //! measures it (validation/noise.rs), its negative share and its plateau.
 //!
 //! The dam break is chaotic after the impact, so the bounds come from an
-//! ensemble of six runs that differ only in round-off
-//! (validation/noise_ensemble.sh, docs/VALIDATION.md "Pressure noise:
-//! ensembles" and "half the density term"). With the defaults of 2026-12-17
-//! (shifting on, no density term under the surface) the raw scatter was
-//! 0.153 ± 0.016 ρgH (members 0.138-0.176), the negative share 0.9 ± 0.4 %
-//! and the plateau 0.473 ± 0.013, and the bounds were set about three standard
-//! deviations beyond those means. With γ = 0.005 (the default since
-//! 2026-12-18, late) the ensemble reads 0.167 ± 0.020 (members 0.150-0.196),
-//! 0.5 ± 0.4 % and 0.504 ± 0.010, and this run 0.187, 0.8 % and 0.496: the
-//! scatter bound, kept, now lies 1.7 standard deviations above the mean, and
-//! the plateau's was raised from 0.44 to 0.47 (three below the new mean).
-//! With the AMG smoother's weight at 0.95 (2026-12-18, night) the ensemble
-//! reads 0.159 ± 0.015 (members 0.145-0.188), 0.7 ± 0.8 % and 0.501 ± 0.010,
-//! and this run 0.145, 0.8 % and 0.506: the scatter bound lies 2.7 standard
-//! deviations above the mean again. The old defaults (scatter 0.274 ± 0.046,
-//! 4.0 % negative, plateau 0.429) fail all three. About 30 s in release.
+//! ensemble of runs that differ only in round-off (validation/noise_ensemble.sh;
+//! the history of each bound is in docs/VALIDATION.md, "Pressure noise"). With
+//! the defaults the six-member ensemble reads 0.159 ± 0.015 ρgH (members
+//! 0.145-0.188), 0.7 ± 0.8 % negative and a plateau of 0.501 ± 0.010, and this
+//! run 0.145, 0.8 % and 0.506: the scatter bound lies 2.7 standard deviations
+//! above the mean, the plateau's three below it. The defaults before
+//! 2026-12-17 (scatter 0.274 ± 0.046, 4.0 % negative, plateau 0.429) fail all
+//! three. About 30 s in release.
 
 use mrmps_engine::output;
 use mrmps_engine::runner::Silent;

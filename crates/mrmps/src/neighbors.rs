@@ -133,7 +133,7 @@ impl SubList {
                     } else {
                         &limit[class[i] as usize * classes..][..classes]
                     };
-                    // Without a branch on the distance, as `keep_within`.
+                    // Without a branch on the distance ([`write_if`]).
                     let candidates = of.of(i);
                     let mut at = block.long.len();
                     block.long.resize(at + candidates.len(), 0);
@@ -145,8 +145,7 @@ impl SubList {
                         } else {
                             class[j as usize] as usize
                         };
-                        block.long[at] = j;
-                        at += usize::from(dx * dx + dy * dy < row[c]);
+                        write_if(&mut block.long, &mut at, j, dx * dx + dy * dy < row[c]);
                     }
                     block.long.truncate(at);
                     block.long_ends.push(block.long.len());
@@ -417,19 +416,26 @@ impl Grid {
     }
 }
 
-/// Appends to `out`, in order, the candidates `js` (at `qs`) other than `me`
-/// closer to `p` than √r2. Written without a branch on the distance: about a
+/// Writes `j` at `*at` and moves `*at` on past it only when `keep`: the
+/// branch-free compaction of [`keep_within`] and [`keep_within_two`]. About a
 /// third of the candidates of a 3 × 3 block of cells are neighbours, in no
-/// order a branch predictor could learn; each candidate is written and the end
-/// of the list moves on only past the kept ones.
+/// order a branch predictor could learn, so each candidate is written and the
+/// end of the list moves on only past the kept ones.
+#[inline(always)]
+fn write_if(out: &mut [u32], at: &mut usize, j: u32, keep: bool) {
+    out[*at] = j;
+    *at += usize::from(keep);
+}
+
+/// Appends to `out`, in order, the candidates `js` (at `qs`) other than `me`
+/// closer to `p` than √r2.
 #[inline]
 fn keep_within(out: &mut Vec<u32>, js: &[u32], qs: &[[f64; 2]], p: [f64; 2], me: u32, r2: f64) {
     let mut at = out.len();
     out.resize(at + js.len(), 0);
     for (&j, q) in js.iter().zip(qs) {
         let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
-        out[at] = j;
-        at += usize::from((dx * dx + dy * dy < r2) & (j != me));
+        write_if(out, &mut at, j, (dx * dx + dy * dy < r2) & (j != me));
     }
     out.truncate(at);
 }
@@ -452,10 +458,8 @@ fn keep_within_two(
         let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
         let d2 = dx * dx + dy * dy;
         let other = j != me;
-        long[at] = j;
-        at += usize::from((d2 < r2) & other);
-        short[at_short] = j;
-        at_short += usize::from((d2 < rs2) & other);
+        write_if(long, &mut at, j, (d2 < r2) & other);
+        write_if(short, &mut at_short, j, (d2 < rs2) & other);
     }
     long.truncate(at);
     short.truncate(at_short);
