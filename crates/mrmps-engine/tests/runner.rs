@@ -50,6 +50,19 @@ impl Observer for Count {
     }
 }
 
+/// A run of `case` in `dir` stopped on request after its fifth step (a
+/// checkpoint, `interrupted`).
+fn stopped_after_five_steps(case: &Case, dir: &Path) -> Runner {
+    let opts = RunOptions::default();
+    let mut runner = Runner::start(case, dir, &opts).unwrap();
+    let mut stopper = Count {
+        stop_after: Some((5, opts.stop.clone())),
+        ..Count::default()
+    };
+    assert_eq!(runner.run(&mut stopper).unwrap(), Outcome::Interrupted(2));
+    runner
+}
+
 /// The bytes of the last frame of a run directory.
 fn last_frame(dir: &Path) -> Vec<u8> {
     let pvd = mrmps::io::PvdSeries::from_existing(&dir.join(output::PVD)).unwrap();
@@ -79,13 +92,7 @@ fn advance_observe_stop_and_resume() {
 
     // Stopped on request after 5 steps: a checkpoint, `interrupted`.
     let b = out_dir("stopped");
-    let opts = RunOptions::default();
-    let mut runner = Runner::start(&case, &b, &opts).unwrap();
-    let mut stopper = Count {
-        stop_after: Some((5, opts.stop.clone())),
-        ..Count::default()
-    };
-    assert_eq!(runner.run(&mut stopper).unwrap(), Outcome::Interrupted(2));
+    let runner = stopped_after_five_steps(&case, &b);
     assert_eq!(runner.simulation().step_count, 5);
     assert!(b.join(output::CHECKPOINT).exists());
     let summary = Summary::read(&b).unwrap();
@@ -124,14 +131,7 @@ fn a_bad_output_directory_is_refused_before_any_step() {
 fn a_resumed_run_writes_rows_and_frames_at_a_changed_interval_from_the_checkpoint_on() {
     let case = coarse_a1(0.04);
     let dir = out_dir("rescheduled");
-    let opts = RunOptions::default();
-    let mut runner = Runner::start(&case, &dir, &opts).unwrap();
-    let mut stopper = Count {
-        stop_after: Some((5, opts.stop.clone())),
-        ..Count::default()
-    };
-    assert_eq!(runner.run(&mut stopper).unwrap(), Outcome::Interrupted(2));
-    let t0 = runner.simulation().time;
+    let t0 = stopped_after_five_steps(&case, &dir).simulation().time;
     // The stored schedule's next row is at 0.005 s, after several steps; a row
     // at every step and a frame every 0.002 s are asked from here on.
     let set = [
@@ -145,10 +145,10 @@ fn a_resumed_run_writes_rows_and_frames_at_a_changed_interval_from_the_checkpoin
     assert_eq!(seen.rows as u64, seen.steps, "one row at every step");
     let t1 = runner.simulation().time;
     let expected = ((t1 - t0) / 0.002 + 1e-9).floor() as usize;
-    assert!(
-        seen.frames.len() == expected,
-        "{} frames between t = {t0} and {t1} s at 0.002 s",
-        seen.frames.len()
+    assert_eq!(
+        seen.frames.len(),
+        expected,
+        "frames between t = {t0} and {t1} s at 0.002 s"
     );
     let _ = std::fs::remove_dir_all(dir);
 }
