@@ -236,6 +236,12 @@ pub struct SolverParams {
     pub re_factor: f64,
     /// r_e,lap / L for the Laplacian.
     pub re_lap_factor: f64,
+    /// r_e,div / L, the radius of the source's divergence (eq. 7) alone; unset,
+    /// it is `re_factor`. At most `re_lap_factor` (its sums run over the
+    /// Laplacian's neighbour list), and only with `source_divergence = "eq7"`.
+    /// On the dam break a wider divergence cuts the raw wall-pressure scatter
+    /// (docs/VALIDATION.md, issue 14).
+    pub re_divergence_factor: Option<f64>,
     /// The weight the Laplacian sums: W (eq. 8) or Khayyer & Gotoh's HL weight.
     pub laplacian: LaplacianWeight,
     /// γ of the mixed PPE source (eq. 11). Its density term γρ/Δt²·(n − n⁰)/n⁰
@@ -364,6 +370,7 @@ impl Default for SolverParams {
             kernel: KernelKind::Zhang2012,
             re_factor: 2.1,
             re_lap_factor: 4.0,
+            re_divergence_factor: None,
             laplacian: LaplacianWeight::Kernel,
             gamma: 0.005,
             gamma_mixed: 0.0,
@@ -555,6 +562,32 @@ impl SolverParams {
         let mut is = Issues(Vec::new());
         is.positive("solver.re_factor", self.re_factor, " (spacings)");
         is.positive("solver.re_lap_factor", self.re_lap_factor, " (spacings)");
+        if let Some(f) = self.re_divergence_factor {
+            let key = "solver.re_divergence_factor";
+            is.positive(key, f, " (spacings)");
+            if f > self.re_lap_factor {
+                is.push(
+                    key,
+                    format!(
+                        "{f}: must not exceed solver.re_lap_factor = {} (the divergence sums over the Laplacian's neighbour list)",
+                        self.re_lap_factor
+                    ),
+                );
+            }
+            let other = match self.source_divergence {
+                SourceDivergence::Eq7 => None,
+                SourceDivergence::DensityRate => Some("density_rate"),
+                SourceDivergence::Corrected => Some("corrected"),
+            };
+            if let Some(other) = other {
+                is.push(
+                    key,
+                    format!(
+                        "{f}: applies to solver.source_divergence = \"eq7\" only, not \"{other}\""
+                    ),
+                );
+            }
+        }
         is.in_range("solver.gamma", self.gamma, 0.0, 1.0);
         is.in_range("solver.gamma_mixed", self.gamma_mixed, 0.0, 1.0);
         is.in_range(

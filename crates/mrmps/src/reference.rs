@@ -12,10 +12,15 @@ pub struct ReferenceValues {
     pub spacing: f64,
     /// Radius for number density, gradient, divergence and F [m].
     pub re: f64,
+    /// Radius of the source's divergence (eq. 7) [m]: `re` unless
+    /// `solver.re_divergence_factor` sets it ([`Self::with_divergence_radius`]).
+    pub re_div: f64,
     /// Radius for the Laplacian [m].
     pub re_lap: f64,
     /// n⁰: number density at radius `re` inside the full lattice.
     pub n0: f64,
+    /// n⁰ at `re_div`, the normalisation d/n⁰ of eq. 7 (`n0` when `re_div` is `re`).
+    pub n0_div: f64,
     /// n⁰ at the Laplacian radius `re_lap` (the n⁰ of eq. 8): Σ of the
     /// Laplacian's weight over the lattice (W, or the HL weight).
     pub n0_lap: f64,
@@ -112,12 +117,29 @@ impl ReferenceValues {
         Self {
             spacing,
             re,
+            re_div: re,
             re_lap,
             n0,
+            n0_div: n0,
             n0_lap,
             lambda0,
             f0,
             rate_sum,
+        }
+    }
+
+    /// These values with the divergence (eq. 7) summed within `factor`·L:
+    /// `re_div` and its lattice number density `n0_div`. The other radii stay.
+    pub fn with_divergence_radius(self, kernel: KernelKind, factor: f64) -> Self {
+        let re_div = factor * self.spacing;
+        let n0_div = lattice_offsets(self.spacing, re_div, false)
+            .iter()
+            .map(|d| kernel.weight(d[0].hypot(d[1]), re_div))
+            .sum();
+        Self {
+            re_div,
+            n0_div,
+            ..self
         }
     }
 }
@@ -135,6 +157,24 @@ mod tests {
             4.0 * k.weight(1.0, re) + 4.0 * k.weight(2f64.sqrt(), re) + 4.0 * k.weight(2.0, re);
         let r = ReferenceValues::from_lattice(k, 1.0, 2.1, 4.0);
         assert!((r.n0 - expected).abs() < 1e-12, "{} vs {}", r.n0, expected);
+    }
+
+    #[test]
+    fn the_divergence_radius_has_its_own_n0_and_leaves_the_others() {
+        let k = KernelKind::Zhang2012;
+        let base = ReferenceValues::from_lattice(k, 0.5, 2.1, 4.0);
+        assert_eq!((base.re_div, base.n0_div), (base.re, base.n0));
+        let wide = base.with_divergence_radius(k, 3.1);
+        let other = ReferenceValues::from_lattice(k, 0.5, 3.1, 4.0);
+        assert!((wide.re_div - 1.55).abs() < 1e-15);
+        assert_eq!(wide.n0_div, other.n0);
+        assert!(wide.n0_div > base.n0);
+        let rest = ReferenceValues {
+            re_div: base.re_div,
+            n0_div: base.n0_div,
+            ..wide
+        };
+        assert_eq!(rest, base);
     }
 
     #[test]

@@ -47,6 +47,9 @@ pub const MAX_SIZES: usize = 16;
 pub struct PairConstants {
     /// r_e,ij of eq. 14 [m].
     pub re: f64,
+    /// The pair radius of the source's divergence (eq. 7), the mean of the two
+    /// sizes' `re_div` as eq. 14 means r_e [m]; `re` by default.
+    pub re_div: f64,
     /// r_e,lap,ij of eq. 15 [m].
     pub re_lap: f64,
     /// Weight of j in i's pressure gradient (eq. 16) and in its correction matrix.
@@ -172,6 +175,7 @@ impl Resolution {
         let constants = |ci: usize, cj: usize| -> PairConstants {
             let (a, b) = (&sizes[ci], &sizes[cj]);
             let re = 0.5 * (a.re + b.re);
+            let re_div = 0.5 * (a.re_div + b.re_div);
             let re_lap = 0.5 * (a.re_lap + b.re_lap);
             let (li, lj) = (a.spacing, b.spacing);
             let own_lap = 2.0 * DIM / (a.n0_lap * a.lambda0);
@@ -179,6 +183,7 @@ impl Resolution {
                 // One size: eq. 6-9 exactly, whatever the weighting.
                 return PairConstants {
                     re: a.re,
+                    re_div: a.re_div,
                     re_lap: a.re_lap,
                     gradient: 1.0,
                     divergence: 1.0,
@@ -194,6 +199,7 @@ impl Resolution {
                     let c = (mj / li / b.lambda0 + mj / lj / a.lambda0) / (mi / li + mj / lj);
                     PairConstants {
                         re,
+                        re_div,
                         re_lap,
                         gradient: lj / li,
                         divergence: 1.0,
@@ -207,6 +213,7 @@ impl Resolution {
                     let first = area * (a.re / re).powi(2);
                     PairConstants {
                         re,
+                        re_div,
                         re_lap,
                         gradient: first,
                         divergence: first,
@@ -239,6 +246,23 @@ impl Resolution {
             weighting,
             pairs,
         }
+    }
+
+    /// These classes with the source's divergence (eq. 7) summed within
+    /// `factor`·L of each size ([`ReferenceValues::with_divergence_radius`]).
+    pub fn with_divergence_radius(self, factor: f64) -> Self {
+        let sizes = self
+            .sizes
+            .iter()
+            .map(|r| r.with_divergence_radius(self.kernel, factor))
+            .collect();
+        Self::from_sizes_with(self.kernel, self.laplacian, sizes, self.weighting)
+    }
+
+    /// Whether the divergence's radius exceeds r_e for some size, so that its
+    /// sums need the long neighbour list.
+    pub fn divergence_is_wide(&self) -> bool {
+        self.sizes.iter().any(|r| r.re_div > r.re)
     }
 
     /// One size class.
@@ -317,6 +341,11 @@ impl<'a> Pairs<'a> {
     #[inline]
     pub fn own(&self, i: usize) -> &'a ReferenceValues {
         &self.res.sizes[self.class_of(i)]
+    }
+
+    /// Whether the divergence sums past r_e ([`Resolution::divergence_is_wide`]).
+    pub fn divergence_is_wide(&self) -> bool {
+        self.res.divergence_is_wide()
     }
 
     /// Row scale s_i of particle i's PPE row.

@@ -280,6 +280,26 @@ fn re_factor_and_re_lap_factor() {
     }
 }
 
+#[test]
+fn re_divergence_factor() {
+    let s = SolverParams {
+        re_divergence_factor: Some(3.1),
+        ..solver()
+    };
+    let what = "re_divergence_factor 3.1";
+    let r = assert_changes(Case::Still, s, what);
+    assert_hydrostatic(&r, what);
+    assert_changes(Case::Column, s, what);
+    let two = assert_changes(Case::TwoSizes, s, what);
+    assert_hydrostatic(&two, what);
+    // Set to r_e it is the default, bit for bit.
+    let same = SolverParams {
+        re_divergence_factor: Some(solver().re_factor),
+        ..solver()
+    };
+    assert!(!differ(&run(Case::Column, same), &defaults(Case::Column)));
+}
+
 // ---- PPE source ------------------------------------------------------------
 
 #[test]

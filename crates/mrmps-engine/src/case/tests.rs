@@ -536,3 +536,25 @@ fn a_surface_band_outside_its_range_is_refused() {
     // The default band must not make other legal thresholds fail: it narrows.
     assert!(parse(GOOD, &["solver.surface_beta_low=0.95"]).is_ok());
 }
+
+#[test]
+fn a_divergence_radius_past_the_laplacians_or_with_another_divergence_is_refused() {
+    for (bad, says) in [
+        (vec!["solver.re_divergence_factor=4.5"], "must not exceed"),
+        (vec!["solver.re_divergence_factor=0"], "positive"),
+        (
+            vec![
+                "solver.re_divergence_factor=3.1",
+                "solver.source_divergence=\"corrected\"",
+            ],
+            "\"eq7\" only",
+        ),
+    ] {
+        let e = err(GOOD, &bad);
+        assert!(
+            e.contains("solver.re_divergence_factor") && e.contains(says),
+            "{bad:?}: {e}"
+        );
+    }
+    assert!(parse(GOOD, &["solver.re_divergence_factor=3.1"]).is_ok());
+}

@@ -1,5 +1,9 @@
 //! Divergence model, eq. 7:
 //! ⟨∇·v⟩_i = (d/n⁰) Σ (v_j − v_i)·(r_j − r_i) W(r_ij) / |r_j − r_i|².
+//!
+//! Eq. 7 sums within its own radius r_e,div (`solver.re_divergence_factor`,
+//! r_e by default) with n⁰ at that radius; the corrected and the
+//! number-density-rate forms sum within r_e.
 
 use super::{collect_into, offset, DIM};
 use crate::neighbors::NeighborList;
@@ -34,15 +38,33 @@ pub fn divergence_into(
             return 0.0;
         }
         let mut s = 0.0;
-        for_velocity_pairs(i, pos, vel, list, pairs, |d, r, c, dv| {
-            s += c.divergence * (dv[0] * d[0] + dv[1] * d[1]) / (r * r) * kernel.weight(r, c.re);
-        });
-        DIM / pairs.own(i).n0 * s
+        for_velocity_pairs(
+            i,
+            pos,
+            vel,
+            list,
+            pairs,
+            Radius::Divergence,
+            |d, r, c, dv| {
+                s += c.divergence * (dv[0] * d[0] + dv[1] * d[1]) / (r * r)
+                    * kernel.weight(r, c.re_div);
+            },
+        );
+        DIM / pairs.own(i).n0_div * s
     });
 }
 
+/// Which pair radius a divergence form sums within.
+#[derive(Clone, Copy)]
+enum Radius {
+    /// r_e,ij (eq. 14).
+    Operators,
+    /// The divergence's own r_e,div,ij.
+    Divergence,
+}
+
 /// Calls `f(r_j − r_i, r_ij, pair constants, v_j − v_i)` for each neighbour j
-/// of i within the pair radius r_e,ij (j ≠ i): the sum every divergence form
+/// of i within the pair radius `radius` (j ≠ i): the sum every divergence form
 /// runs over.
 #[inline]
 fn for_velocity_pairs(
@@ -51,13 +73,18 @@ fn for_velocity_pairs(
     vel: &[[f64; 2]],
     list: &NeighborList,
     pairs: &Pairs,
+    radius: Radius,
     mut f: impl FnMut([f64; 2], f64, &PairConstants, [f64; 2]),
 ) {
     for &j in list.of(i) {
         let j = j as usize;
         let (d, r) = offset(pos, i, j);
         let c = pairs.pair(i, j);
-        if r >= c.re || r == 0.0 {
+        let reach = match radius {
+            Radius::Operators => c.re,
+            Radius::Divergence => c.re_div,
+        };
+        if r >= reach || r == 0.0 {
             continue;
         }
         f(d, r, c, [vel[j][0] - vel[i][0], vel[j][1] - vel[i][1]]);
@@ -85,14 +112,22 @@ pub fn corrected_divergence_into(
             return 0.0;
         }
         let mut g = [[0.0; 2]; 2];
-        for_velocity_pairs(i, pos, vel, list, pairs, |d, r, c, dv| {
-            let w = c.divergence * kernel.weight(r, c.re) / (r * r);
-            for a in 0..2 {
-                for b in 0..2 {
-                    g[a][b] += w * dv[a] * d[b];
+        for_velocity_pairs(
+            i,
+            pos,
+            vel,
+            list,
+            pairs,
+            Radius::Operators,
+            |d, r, c, dv| {
+                let w = c.divergence * kernel.weight(r, c.re) / (r * r);
+                for a in 0..2 {
+                    for b in 0..2 {
+                        g[a][b] += w * dv[a] * d[b];
+                    }
                 }
-            }
-        });
+            },
+        );
         let m = &inverse_moments[i];
         // tr(G M⁻¹) = Σ_ab G_ab M⁻¹_ba.
         let trace = g[0][0] * m[0][0] + g[0][1] * m[1][0] + g[1][0] * m[0][1] + g[1][1] * m[1][1];
@@ -119,9 +154,17 @@ pub fn density_rate_divergence_into(
             return 0.0;
         }
         let mut s = 0.0;
-        for_velocity_pairs(i, pos, vel, list, pairs, |d, r, c, dv| {
-            s -= c.divergence * kernel.derivative(r, c.re) * (dv[0] * d[0] + dv[1] * d[1]) / r;
-        });
+        for_velocity_pairs(
+            i,
+            pos,
+            vel,
+            list,
+            pairs,
+            Radius::Operators,
+            |d, r, c, dv| {
+                s -= c.divergence * kernel.derivative(r, c.re) * (dv[0] * d[0] + dv[1] * d[1]) / r;
+            },
+        );
         DIM / pairs.own(i).rate_sum * s
     });
 }
@@ -216,5 +259,41 @@ mod tests {
         for i in lattice::interior(16, l, r.re) {
             assert!((div[i] - 5.0).abs() < 1e-10, "{}", div[i]);
         }
+    }
+
+    #[test]
+    fn the_divergence_at_its_own_radius_is_exact_for_a_linear_field_and_reaches_further() {
+        let l = 0.05;
+        let k = KernelKind::Zhang2012;
+        let r = ReferenceValues::from_lattice(k, l, 2.1, 4.0);
+        let (pos, list) = lattice::square(20, l, r.re_lap);
+        let narrow = Resolution::uniform(k, r);
+        let wide = narrow.clone().with_divergence_radius(3.1);
+        assert!(wide.divergence_is_wide() && !narrow.divergence_is_wide());
+        let div = divergence(&pos, &linear(&pos), &list, &wide.bind(&[]), |_| true);
+        for i in lattice::interior(20, l, 3.1 * l) {
+            assert!((div[i] - 5.0).abs() < 1e-10, "{}", div[i]);
+        }
+        // One neighbour moving, 3 L to the right of an interior particle: only
+        // the sum within 3.1 L sees it, with the weight W(3L; 3.1L)/(3L)·(d/n⁰_div).
+        let i = lattice::interior(20, l, 3.1 * l)[0];
+        let j = (0..pos.len())
+            .find(|&j| {
+                (pos[j][0] - pos[i][0] - 3.0 * l).abs() < 1e-9
+                    && (pos[j][1] - pos[i][1]).abs() < 1e-9
+            })
+            .expect("a lattice point 3 L to the right");
+        let mut vel = vec![[0.0; 2]; pos.len()];
+        vel[j] = [1.0, 0.0];
+        let near = divergence(&pos, &vel, &list, &narrow.bind(&[]), |_| true);
+        let far = divergence(&pos, &vel, &list, &wide.bind(&[]), |_| true);
+        assert_eq!(near[i], 0.0);
+        let rv = wide.sizes[0];
+        let expected = DIM / rv.n0_div * k.weight(3.0 * l, rv.re_div) / (3.0 * l);
+        assert!(
+            (far[i] - expected).abs() < 1e-9 * expected,
+            "{} vs {expected}",
+            far[i]
+        );
     }
 }

@@ -179,6 +179,27 @@ impl StepInputs<'_> {
     fn long(&self) -> &NeighborList {
         self.lists.long()
     }
+
+    /// The list for the source's divergence (eq. 7) at r^k: [`Self::short`],
+    /// or [`Self::long`] when `solver.re_divergence_factor` reaches past r_e.
+    fn divergence_list(&self) -> &NeighborList {
+        if self.pairs.divergence_is_wide() {
+            self.long()
+        } else {
+            self.short()
+        }
+    }
+
+    /// [`Self::divergence_list`] for the stages at r*: [`Self::at_star`], or
+    /// the long list (built at r^k within r_e,lap plus the skin, so it holds
+    /// every pair within r_e,div ≤ r_e,lap at r*).
+    fn divergence_at_star(&self) -> &NeighborList {
+        if self.pairs.divergence_is_wide() {
+            self.long()
+        } else {
+            self.at_star()
+        }
+    }
 }
 
 impl Simulation {
@@ -230,7 +251,7 @@ impl Simulation {
                 sizes.len()
             )));
         }
-        let resolution = Resolution::new_with(
+        let mut resolution = Resolution::new_with(
             solver.kernel,
             solver.laplacian,
             &sizes,
@@ -238,6 +259,9 @@ impl Simulation {
             solver.re_lap_factor,
             solver.multires_weighting,
         );
+        if let Some(factor) = solver.re_divergence_factor {
+            resolution = resolution.with_divergence_radius(factor);
+        }
         let l = resolution.min_spacing();
         let g = physics.gravity[0].hypot(physics.gravity[1]);
         let fluid_y = particles

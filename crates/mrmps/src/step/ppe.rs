@@ -139,12 +139,16 @@ impl StepInputs<'_> {
         let p = self.particles;
         let (rho, dt) = (self.physics.density, self.dt);
         let fluid = |i: usize| p.kind[i] == Kind::Fluid;
-        let (pos, list, pairs) = (&p.pos, self.short(), &self.pairs);
+        let (pos, pairs) = (&p.pos, &self.pairs);
         match self.solver.source_divergence {
             SourceDivergence::DensityRate => {
+                let list = self.short();
                 density_rate_divergence_into(&mut s.divergence_k, pos, &p.vel, list, pairs, fluid)
             }
-            _ => divergence_into(&mut s.divergence_k, pos, &p.vel, list, pairs, fluid),
+            _ => {
+                let list = self.divergence_list();
+                divergence_into(&mut s.divergence_k, pos, &p.vel, list, pairs, fluid)
+            }
         }
         for i in 0..p.len() {
             if !fluid(i) || s.mixed[i] {
@@ -194,6 +198,7 @@ impl StepInputs<'_> {
         };
         match method {
             SourceDivergence::Eq7 => {
+                let list = self.divergence_at_star();
                 divergence_into(&mut s.divergence, pos, vel, list, pairs, rows)
             }
             SourceDivergence::DensityRate => {
@@ -227,7 +232,10 @@ impl StepInputs<'_> {
                 SourceDivergence::DensityRate => {
                     density_rate_divergence_into(wall, pos, &s.vel_star, list, pairs, wall_rows)
                 }
-                _ => divergence_into(wall, pos, &s.vel_star, list, pairs, wall_rows),
+                _ => {
+                    let list = self.divergence_at_star();
+                    divergence_into(wall, pos, &s.vel_star, list, pairs, wall_rows)
+                }
             }
             for (d, &w) in s.divergence.iter_mut().zip(wall.iter()) {
                 *d += w;
