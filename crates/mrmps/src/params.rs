@@ -125,6 +125,20 @@ pub enum SourceDivergence {
     Corrected,
 }
 
+/// Which PPE rows sum the source's divergence within `solver.re_divergence_factor`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum DivergenceScope {
+    /// The wall particles' rows only; the fluid's sum within r_e. A wall
+    /// particle's divergence reads the fluid on one side of it only (its
+    /// dummies stand still), so it sums fewer moving neighbours than a fluid
+    /// particle; the wider radius averages more of them.
+    #[default]
+    Walls,
+    /// The fluid's and the wall particles' rows.
+    Everywhere,
+}
+
 /// Dynamic particle collision (Koshizuka-style impulse between approaching pairs).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -236,12 +250,15 @@ pub struct SolverParams {
     pub re_factor: f64,
     /// r_e,lap / L for the Laplacian.
     pub re_lap_factor: f64,
-    /// r_e,div / L, the radius of the source's divergence (eq. 7) alone; unset,
-    /// it is `re_factor`. At most `re_lap_factor` (its sums run over the
-    /// Laplacian's neighbour list), and only with `source_divergence = "eq7"`.
-    /// On the dam break a wider divergence cuts the raw wall-pressure scatter
-    /// (docs/VALIDATION.md, issue 14).
+    /// r_e,div / L, the radius of the source's divergence (eq. 7) in the rows
+    /// of `re_divergence_scope`; unset, it is `re_factor`. At most
+    /// `re_lap_factor` (its sums run over the Laplacian's neighbour list), and
+    /// only with `source_divergence = "eq7"`. On the dam break a wider
+    /// divergence cuts the raw wall-pressure scatter (docs/VALIDATION.md,
+    /// issue 14).
     pub re_divergence_factor: Option<f64>,
+    /// The rows `re_divergence_factor` applies to.
+    pub re_divergence_scope: DivergenceScope,
     /// The weight the Laplacian sums: W (eq. 8) or Khayyer & Gotoh's HL weight.
     pub laplacian: LaplacianWeight,
     /// γ of the mixed PPE source (eq. 11). Its density term γρ/Δt²·(n − n⁰)/n⁰
@@ -371,6 +388,7 @@ impl Default for SolverParams {
             re_factor: 2.1,
             re_lap_factor: 4.0,
             re_divergence_factor: None,
+            re_divergence_scope: DivergenceScope::Walls,
             laplacian: LaplacianWeight::Kernel,
             gamma: 0.005,
             gamma_mixed: 0.0,

@@ -14,9 +14,9 @@ use mrmps::geometry::{
 };
 use mrmps::kernel::KernelKind;
 use mrmps::params::{
-    CourantSpacing, DummyPressure, GradientCorrection, GradientForm, LeavePolicy, PairWeighting,
-    Physics, Preconditioner, SolverParams, SourceDivergence, SurfaceDetection, TimeParams,
-    WallSlip,
+    CourantSpacing, DivergenceScope, DummyPressure, GradientCorrection, GradientForm, LeavePolicy,
+    PairWeighting, Physics, Preconditioner, SolverParams, SourceDivergence, SurfaceDetection,
+    TimeParams, WallSlip,
 };
 use mrmps::step::StepReport;
 use mrmps::{Kind, Particles, SimError, Simulation};
@@ -281,20 +281,33 @@ fn re_factor_and_re_lap_factor() {
 }
 
 #[test]
-fn re_divergence_factor() {
-    let s = SolverParams {
+fn re_divergence_factor_in_the_wall_rows_and_everywhere() {
+    let walls = SolverParams {
         re_divergence_factor: Some(3.1),
         ..solver()
     };
-    let what = "re_divergence_factor 3.1";
-    let r = assert_changes(Case::Still, s, what);
-    assert_hydrostatic(&r, what);
-    assert_changes(Case::Column, s, what);
-    let two = assert_changes(Case::TwoSizes, s, what);
-    assert_hydrostatic(&two, what);
+    let everywhere = SolverParams {
+        re_divergence_scope: DivergenceScope::Everywhere,
+        ..walls
+    };
+    for (s, what) in [
+        (walls, "re_divergence_factor 3.1 in the wall rows"),
+        (everywhere, "re_divergence_factor 3.1 everywhere"),
+    ] {
+        let r = assert_changes(Case::Still, s, what);
+        assert_hydrostatic(&r, what);
+        assert_changes(Case::Column, s, what);
+        let two = assert_changes(Case::TwoSizes, s, what);
+        assert_hydrostatic(&two, what);
+    }
+    assert!(differ(
+        &run(Case::Column, walls),
+        &run(Case::Column, everywhere)
+    ));
     // Set to r_e it is the default, bit for bit.
     let same = SolverParams {
         re_divergence_factor: Some(solver().re_factor),
+        re_divergence_scope: DivergenceScope::Everywhere,
         ..solver()
     };
     assert!(!differ(&run(Case::Column, same), &defaults(Case::Column)));

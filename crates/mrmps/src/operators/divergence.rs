@@ -1,16 +1,27 @@
 //! Divergence model, eq. 7:
 //! ⟨∇·v⟩_i = (d/n⁰) Σ (v_j − v_i)·(r_j − r_i) W(r_ij) / |r_j − r_i|².
 //!
-//! Eq. 7 sums within its own radius r_e,div (`solver.re_divergence_factor`,
-//! r_e by default) with n⁰ at that radius; the corrected and the
-//! number-density-rate forms sum within r_e.
+//! Eq. 7 sums within r_e, or within its own radius r_e,div with n⁰ at that
+//! radius ([`DivergenceRadius`]; `solver.re_divergence_factor`); the corrected
+//! and the number-density-rate forms sum within r_e.
 
 use super::{collect_into, offset, DIM};
 use crate::neighbors::NeighborList;
 use crate::resolution::{PairConstants, Pairs};
 
-/// Divergence of `vel` (eq. 7) at every particle for which `want(i)` holds (0
-/// elsewhere).
+/// The radius eq. 7 sums within.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DivergenceRadius {
+    /// r_e,ij (eq. 14) with n⁰, as the paper writes it.
+    Operators,
+    /// The divergence's own r_e,div,ij with n⁰ at that radius
+    /// ([`crate::resolution::Resolution::with_divergence_radius`]); the same
+    /// as `Operators` when r_e,div is r_e. `list` must hold the pairs within it.
+    Own,
+}
+
+/// Divergence of `vel` (eq. 7) within r_e at every particle for which
+/// `want(i)` holds (0 elsewhere).
 pub fn divergence(
     pos: &[[f64; 2]],
     vel: &[[f64; 2]],
@@ -19,48 +30,36 @@ pub fn divergence(
     want: impl Fn(usize) -> bool + Sync,
 ) -> Vec<f64> {
     let mut out = Vec::new();
-    divergence_into(&mut out, pos, vel, list, pairs, want);
+    let radius = DivergenceRadius::Operators;
+    divergence_into(&mut out, pos, vel, list, pairs, radius, want);
     out
 }
 
-/// [`divergence`] written into `out`, reusing its allocation.
+/// Eq. 7 within `radius`, written into `out` (reusing its allocation), at
+/// every particle for which `want(i)` holds (0 elsewhere).
 pub fn divergence_into(
     out: &mut Vec<f64>,
     pos: &[[f64; 2]],
     vel: &[[f64; 2]],
     list: &NeighborList,
     pairs: &Pairs,
+    radius: DivergenceRadius,
     want: impl Fn(usize) -> bool + Sync,
 ) {
     let kernel = pairs.kernel();
+    let own = radius == DivergenceRadius::Own;
     collect_into(out, pos.len(), |i| {
         if !want(i) {
             return 0.0;
         }
         let mut s = 0.0;
-        for_velocity_pairs(
-            i,
-            pos,
-            vel,
-            list,
-            pairs,
-            Radius::Divergence,
-            |d, r, c, dv| {
-                s += c.divergence * (dv[0] * d[0] + dv[1] * d[1]) / (r * r)
-                    * kernel.weight(r, c.re_div);
-            },
-        );
-        DIM / pairs.own(i).n0_div * s
+        for_velocity_pairs(i, pos, vel, list, pairs, radius, |d, r, c, dv| {
+            let re = if own { c.re_div } else { c.re };
+            s += c.divergence * (dv[0] * d[0] + dv[1] * d[1]) / (r * r) * kernel.weight(r, re);
+        });
+        let r = pairs.own(i);
+        DIM / if own { r.n0_div } else { r.n0 } * s
     });
-}
-
-/// Which pair radius a divergence form sums within.
-#[derive(Clone, Copy)]
-enum Radius {
-    /// r_e,ij (eq. 14).
-    Operators,
-    /// The divergence's own r_e,div,ij.
-    Divergence,
 }
 
 /// Calls `f(r_j − r_i, r_ij, pair constants, v_j − v_i)` for each neighbour j
@@ -73,7 +72,7 @@ fn for_velocity_pairs(
     vel: &[[f64; 2]],
     list: &NeighborList,
     pairs: &Pairs,
-    radius: Radius,
+    radius: DivergenceRadius,
     mut f: impl FnMut([f64; 2], f64, &PairConstants, [f64; 2]),
 ) {
     for &j in list.of(i) {
@@ -81,8 +80,8 @@ fn for_velocity_pairs(
         let (d, r) = offset(pos, i, j);
         let c = pairs.pair(i, j);
         let reach = match radius {
-            Radius::Operators => c.re,
-            Radius::Divergence => c.re_div,
+            DivergenceRadius::Operators => c.re,
+            DivergenceRadius::Own => c.re_div,
         };
         if r >= reach || r == 0.0 {
             continue;
@@ -118,7 +117,7 @@ pub fn corrected_divergence_into(
             vel,
             list,
             pairs,
-            Radius::Operators,
+            DivergenceRadius::Operators,
             |d, r, c, dv| {
                 let w = c.divergence * kernel.weight(r, c.re) / (r * r);
                 for a in 0..2 {
@@ -160,7 +159,7 @@ pub fn density_rate_divergence_into(
             vel,
             list,
             pairs,
-            Radius::Operators,
+            DivergenceRadius::Operators,
             |d, r, c, dv| {
                 s -= c.divergence * kernel.derivative(r, c.re) * (dv[0] * d[0] + dv[1] * d[1]) / r;
             },
@@ -270,7 +269,17 @@ mod tests {
         let narrow = Resolution::uniform(k, r);
         let wide = narrow.clone().with_divergence_radius(3.1);
         assert!(wide.divergence_is_wide() && !narrow.divergence_is_wide());
-        let div = divergence(&pos, &linear(&pos), &list, &wide.bind(&[]), |_| true);
+        let own = DivergenceRadius::Own;
+        let mut div = Vec::new();
+        divergence_into(
+            &mut div,
+            &pos,
+            &linear(&pos),
+            &list,
+            &wide.bind(&[]),
+            own,
+            |_| true,
+        );
         for i in lattice::interior(20, l, 3.1 * l) {
             assert!((div[i] - 5.0).abs() < 1e-10, "{}", div[i]);
         }
@@ -285,9 +294,21 @@ mod tests {
             .expect("a lattice point 3 L to the right");
         let mut vel = vec![[0.0; 2]; pos.len()];
         vel[j] = [1.0, 0.0];
-        let near = divergence(&pos, &vel, &list, &narrow.bind(&[]), |_| true);
-        let far = divergence(&pos, &vel, &list, &wide.bind(&[]), |_| true);
-        assert_eq!(near[i], 0.0);
+        let near = divergence(&pos, &vel, &list, &wide.bind(&[]), |_| true);
+        let mut far = Vec::new();
+        divergence_into(&mut far, &pos, &vel, &list, &wide.bind(&[]), own, |_| true);
+        let mut narrow_own = Vec::new();
+        divergence_into(
+            &mut narrow_own,
+            &pos,
+            &vel,
+            &list,
+            &narrow.bind(&[]),
+            own,
+            |_| true,
+        );
+        // Within r_e (by choice, or because r_e,div is r_e) it does not see j.
+        assert_eq!((near[i], narrow_own[i]), (0.0, 0.0));
         let rv = wide.sizes[0];
         let expected = DIM / rv.n0_div * k.weight(3.0 * l, rv.re_div) / (3.0 * l);
         assert!(

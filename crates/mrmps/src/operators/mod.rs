@@ -9,7 +9,7 @@ pub mod gradient;
 pub mod laplacian;
 pub mod number_density;
 
-pub use divergence::{divergence, divergence_into};
+pub use divergence::{divergence, divergence_into, DivergenceRadius};
 pub use gradient::{pressure_gradient, pressure_gradient_into};
 pub use laplacian::{laplacian_scalar, laplacian_vector, laplacian_vector_into};
 pub use number_density::{number_density, number_density_into};

@@ -46,7 +46,8 @@ pub(crate) mod tests;
 use crate::error::SimError;
 use crate::neighbors::{self, NeighborList};
 use crate::operators::number_density;
-use crate::params::{Physics, SolverParams, TimeParams};
+use crate::operators::DivergenceRadius;
+use crate::params::{DivergenceScope, Physics, SolverParams, TimeParams};
 use crate::particles::{Kind, Particles};
 use crate::pressure::{PpeSystem, SolveStats};
 use crate::resolution::{Pairs, Resolution, MAX_SIZES};
@@ -180,24 +181,21 @@ impl StepInputs<'_> {
         self.lists.long()
     }
 
-    /// The list for the source's divergence (eq. 7) at r^k: [`Self::short`],
-    /// or [`Self::long`] when `solver.re_divergence_factor` reaches past r_e.
-    fn divergence_list(&self) -> &NeighborList {
-        if self.pairs.divergence_is_wide() {
-            self.long()
-        } else {
-            self.short()
-        }
-    }
-
-    /// [`Self::divergence_list`] for the stages at r*: [`Self::at_star`], or
-    /// the long list (built at r^k within r_e,lap plus the skin, so it holds
-    /// every pair within r_e,div ≤ r_e,lap at r*).
-    fn divergence_at_star(&self) -> &NeighborList {
-        if self.pairs.divergence_is_wide() {
-            self.long()
-        } else {
-            self.at_star()
+    /// The list and the radius eq. 7 sums with in the rows of particles of
+    /// `kind`, at r* (`star`) or at r^k: within r_e,div over the long list
+    /// where `solver.re_divergence_factor` widens them (the long list, built at
+    /// r^k within r_e,lap plus the skin, holds every pair within r_e,div ≤
+    /// r_e,lap at r* too), within r_e over the short list elsewhere.
+    fn divergence_sum(&self, kind: Kind, star: bool) -> (&NeighborList, DivergenceRadius) {
+        let wide = self.pairs.divergence_is_wide()
+            && match self.solver.re_divergence_scope {
+                DivergenceScope::Walls => kind == Kind::Wall,
+                DivergenceScope::Everywhere => true,
+            };
+        match (wide, star) {
+            (true, _) => (self.long(), DivergenceRadius::Own),
+            (false, true) => (self.at_star(), DivergenceRadius::Operators),
+            (false, false) => (self.short(), DivergenceRadius::Operators),
         }
     }
 }

@@ -146,8 +146,8 @@ impl StepInputs<'_> {
                 density_rate_divergence_into(&mut s.divergence_k, pos, &p.vel, list, pairs, fluid)
             }
             _ => {
-                let list = self.divergence_list();
-                divergence_into(&mut s.divergence_k, pos, &p.vel, list, pairs, fluid)
+                let (list, radius) = self.divergence_sum(Kind::Fluid, false);
+                divergence_into(&mut s.divergence_k, pos, &p.vel, list, pairs, radius, fluid)
             }
         }
         for i in 0..p.len() {
@@ -198,8 +198,29 @@ impl StepInputs<'_> {
         };
         match method {
             SourceDivergence::Eq7 => {
-                let list = self.divergence_at_star();
-                divergence_into(&mut s.divergence, pos, vel, list, pairs, rows)
+                let (fluid_list, fluid_radius) = self.divergence_sum(Kind::Fluid, true);
+                let (wall_list, wall_radius) = self.divergence_sum(Kind::Wall, true);
+                if fluid_radius == wall_radius {
+                    divergence_into(
+                        &mut s.divergence,
+                        pos,
+                        vel,
+                        fluid_list,
+                        pairs,
+                        fluid_radius,
+                        rows,
+                    );
+                } else {
+                    // Two passes, so that the fluid rows walk the short list.
+                    let fluid = |i: usize| p.kind[i] == Kind::Fluid;
+                    let walls = |i: usize| p.kind[i] == Kind::Wall && !slip;
+                    let (div, wall) = (&mut s.divergence, &mut s.wall_divergence);
+                    divergence_into(div, pos, vel, fluid_list, pairs, fluid_radius, fluid);
+                    divergence_into(wall, pos, vel, wall_list, pairs, wall_radius, walls);
+                    for (d, &w) in div.iter_mut().zip(wall.iter()) {
+                        *d += w;
+                    }
+                }
             }
             SourceDivergence::DensityRate => {
                 density_rate_divergence_into(&mut s.divergence, pos, vel, list, pairs, rows)
@@ -233,8 +254,8 @@ impl StepInputs<'_> {
                     density_rate_divergence_into(wall, pos, &s.vel_star, list, pairs, wall_rows)
                 }
                 _ => {
-                    let list = self.divergence_at_star();
-                    divergence_into(wall, pos, &s.vel_star, list, pairs, wall_rows)
+                    let (list, radius) = self.divergence_sum(Kind::Wall, true);
+                    divergence_into(wall, pos, &s.vel_star, list, pairs, radius, wall_rows)
                 }
             }
             for (d, &w) in s.divergence.iter_mut().zip(wall.iter()) {
