@@ -253,9 +253,11 @@ pub struct SolverParams {
     /// r_e,div / L, the radius of the source's divergence (eq. 7) in the rows
     /// of `re_divergence_scope`; unset, it is `re_factor`. At most
     /// `re_lap_factor` (its sums run over the Laplacian's neighbour list), and
-    /// only with `source_divergence = "eq7"`. On the dam break a wider
-    /// divergence cuts the raw wall-pressure scatter (docs/VALIDATION.md,
-    /// issue 14).
+    /// only with `source_divergence = "eq7"`. On the dam break 2.6 everywhere
+    /// cuts the raw P1 scatter from 0.135 to 0.073 ρgH at H/d 60 and from
+    /// 0.180 to 0.104 at H/d 120, but softens the first impact (its smoothed
+    /// peak 0.55 → 0.45 at H/d 60), so it is not the default; the still tank
+    /// A1 stays within its bound (7.9e-5 m/s; docs/VALIDATION.md, issue 14).
     pub re_divergence_factor: Option<f64>,
     /// The rows `re_divergence_factor` applies to.
     pub re_divergence_scope: DivergenceScope,
