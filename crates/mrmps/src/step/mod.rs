@@ -182,21 +182,30 @@ impl StepInputs<'_> {
     }
 
     /// The list and the radius eq. 7 sums with in the rows of particles of
-    /// `kind`, at r* (`star`) or at r^k: within r_e,div over the long list
-    /// where `solver.re_divergence_factor` widens them (the long list, built at
-    /// r^k within r_e,lap plus the skin, holds every pair within r_e,div ≤
-    /// r_e,lap at r* too), within r_e over the short list elsewhere.
+    /// `kind`, at r* (`star`) or at r^k: its own r_e,div where
+    /// `solver.re_divergence_factor` is set for those rows, r_e elsewhere. A
+    /// radius past r_e takes the long list (built at r^k within r_e,lap plus
+    /// the skin, it holds every pair within r_e,div ≤ r_e,lap at r* too); the
+    /// others the short one.
     fn divergence_sum(&self, kind: Kind, star: bool) -> (&NeighborList, DivergenceRadius) {
-        let wide = self.pairs.divergence_is_wide()
+        let own = self.solver.re_divergence_factor.is_some()
             && match self.solver.re_divergence_scope {
                 DivergenceScope::Walls => kind == Kind::Wall,
                 DivergenceScope::Everywhere => true,
             };
-        match (wide, star) {
-            (true, _) => (self.long(), DivergenceRadius::Own),
-            (false, true) => (self.at_star(), DivergenceRadius::Operators),
-            (false, false) => (self.short(), DivergenceRadius::Operators),
-        }
+        let radius = if own {
+            DivergenceRadius::Own
+        } else {
+            DivergenceRadius::Operators
+        };
+        let list = if own && self.pairs.divergence_is_wide() {
+            self.long()
+        } else if star {
+            self.at_star()
+        } else {
+            self.short()
+        };
+        (list, radius)
     }
 }
 
