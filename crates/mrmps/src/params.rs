@@ -255,8 +255,8 @@ pub struct SolverParams {
     /// `re_lap_factor` (its sums run over the Laplacian's neighbour list), and
     /// only with `source_divergence = "eq7"`. On the dam break 2.6 everywhere
     /// cuts the raw P1 scatter from 0.135 to 0.073 ρgH at H/d 60 and from
-    /// 0.177 to 0.099 at H/d 120 (where the plateau rises from 0.490 to
-    /// 0.530), but softens the first impact (its smoothed peak 0.55 → 0.45 at
+    /// 0.224 to 0.096 at H/d 120 (three runs; the plateau rises from 0.496
+    /// to 0.525), but softens the first impact (its smoothed peak 0.55 → 0.45 at
     /// H/d 60) and lowers the H/d 30 plateau by 0.03, so it is not the
     /// default yet; the still tank A1 stays within its bound (7.9e-5 m/s;
     /// docs/VALIDATION.md, issue 14).
