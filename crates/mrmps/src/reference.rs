@@ -55,6 +55,14 @@ fn lattice_offsets(spacing: f64, radius: f64, half: bool) -> Vec<[f64; 2]> {
     out
 }
 
+/// Σ W(r; `radius`) over the full lattice of spacing `spacing`: n⁰ at that radius.
+fn lattice_number_density(kernel: KernelKind, spacing: f64, radius: f64) -> f64 {
+    lattice_offsets(spacing, radius, false)
+        .iter()
+        .map(|d| kernel.weight(d[0].hypot(d[1]), radius))
+        .sum()
+}
+
 impl ReferenceValues {
     /// Sums the kernel over a square lattice of spacing `spacing`.
     /// `re_factor` and `re_lap_factor` are the radii in units of the spacing (2.1 and 4.0).
@@ -84,10 +92,7 @@ impl ReferenceValues {
     ) -> Self {
         let re = re_factor * spacing;
         let re_lap = re_lap_factor * spacing;
-        let n0 = lattice_offsets(spacing, re, false)
-            .iter()
-            .map(|d| kernel.weight(d[0].hypot(d[1]), re))
-            .sum();
+        let n0 = lattice_number_density(kernel, spacing, re);
         // Eq. 9: λ = Σ W r² / Σ W at the Laplacian radius (with the HL weight
         // in place of W under `LaplacianWeight::HigherOrder`).
         let (mut wr2, mut w) = (0.0, 0.0);
@@ -132,10 +137,7 @@ impl ReferenceValues {
     /// `re_div` and its lattice number density `n0_div`. The other radii stay.
     pub fn with_divergence_radius(self, kernel: KernelKind, factor: f64) -> Self {
         let re_div = factor * self.spacing;
-        let n0_div = lattice_offsets(self.spacing, re_div, false)
-            .iter()
-            .map(|d| kernel.weight(d[0].hypot(d[1]), re_div))
-            .sum();
+        let n0_div = lattice_number_density(kernel, self.spacing, re_div);
         Self {
             re_div,
             n0_div,
