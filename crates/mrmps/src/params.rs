@@ -93,6 +93,22 @@ pub enum WallSlip {
     FreeSlip,
 }
 
+/// Which wall particles the free-surface test may set to P = 0 (step/ppe.rs,
+/// walls.rs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum WallSurface {
+    /// The fluid's test (eq. 12-13, `solver.surface`) at wall particles too:
+    /// a wall particle beside a jet a few particles thick reads a short
+    /// number density and a large F, and is free surface.
+    #[default]
+    Test,
+    /// A wall particle is free surface only when it is dry: no fluid particle
+    /// within r_e,ij of it. A wet one is always a PPE unknown, so the wall
+    /// under an arriving jet carries the pressure that stops it.
+    Dry,
+}
+
 /// How a dummy particle's pressure follows its wall particle's (step/ppe.rs,
 /// walls.rs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -303,6 +319,9 @@ pub struct SolverParams {
     pub wall_slip: WallSlip,
     /// The pressure of the dummy particles (walls.rs).
     pub dummy_pressure: DummyPressure,
+    /// Which wall particles can be free surface: by the fluid's test, or only
+    /// the dry ones (walls.rs).
+    pub wall_surface: WallSurface,
     /// Adds Khayyer & Gotoh's error-compensating source (ECS) to eq. 11 at
     /// fluid particles (step/ppe.rs).
     pub error_compensation: bool,
@@ -400,6 +419,7 @@ impl Default for SolverParams {
             source_divergence: SourceDivergence::Eq7,
             wall_slip: WallSlip::NoSlip,
             dummy_pressure: DummyPressure::Hydrostatic,
+            wall_surface: WallSurface::Test,
             error_compensation: false,
             gradient: GradientForm::PMin,
             multires_weighting: PairWeighting::Consistent,

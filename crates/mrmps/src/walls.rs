@@ -57,6 +57,21 @@ pub fn wall_normals_into(n: &mut Vec<[f64; 2]>, p: &Particles) {
     }
 }
 
+/// Whether wall particle `i` is dry: no fluid particle within r_e,ij of it at
+/// `pos` (`solver.wall_surface = "dry"` makes only these free surface).
+pub fn is_dry(
+    i: usize,
+    kind: &[Kind],
+    pos: &[[f64; 2]],
+    list: &NeighborList,
+    pairs: &Pairs,
+) -> bool {
+    !list.of(i).iter().any(|&j| {
+        let j = j as usize;
+        kind[j] == Kind::Fluid && offset(pos, i, j).1 < pairs.pair(i, j).re
+    })
+}
+
 /// The velocity field of the divergence under free slip, written into `out`:
 /// fluid particles keep `vel`; a wall particle takes the Shepard average of the
 /// fluid velocity within r_e,ij at `pos`, less its component along the wall
@@ -308,5 +323,33 @@ mod tests {
         // y = 0.3 m and the far corners have no fluid within r_e.
         assert!(fitted > 20, "{fitted}");
         assert!(refused > 0, "{refused}");
+    }
+    #[test]
+    fn a_wall_particle_is_dry_exactly_when_no_fluid_lies_within_r_e() {
+        let (p, resolution, list) = tank_with_lists();
+        let pairs = resolution.bind(&[]);
+        let re = 2.1 * L;
+        let (mut dry, mut wet) = (0, 0);
+        for i in (0..p.len()).filter(|&i| p.kind[i] == Kind::Wall) {
+            // Brute force over every particle, not the neighbour list.
+            let touched = (0..p.len()).any(|j| {
+                p.kind[j] == Kind::Fluid
+                    && (p.pos[j][0] - p.pos[i][0]).hypot(p.pos[j][1] - p.pos[i][1]) < re
+            });
+            assert_eq!(
+                is_dry(i, &p.kind, &p.pos, &list, &pairs),
+                !touched,
+                "at {:?}",
+                p.pos[i]
+            );
+            if touched {
+                wet += 1;
+            } else {
+                dry += 1;
+            }
+        }
+        // The floor and the sides below the water line are wet, the sides above
+        // 0.3 m + r_e dry.
+        assert!(wet > 20 && dry > 4, "wet {wet}, dry {dry}");
     }
 }

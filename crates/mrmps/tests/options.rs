@@ -16,7 +16,7 @@ use mrmps::kernel::KernelKind;
 use mrmps::params::{
     CourantSpacing, DivergenceScope, DummyPressure, GradientCorrection, GradientForm, LeavePolicy,
     PairWeighting, Physics, Preconditioner, SolverParams, SourceDivergence, SurfaceDetection,
-    TimeParams, WallSlip,
+    TimeParams, WallSlip, WallSurface,
 };
 use mrmps::step::StepReport;
 use mrmps::{Kind, Particles, SimError, Simulation};
@@ -453,6 +453,58 @@ fn wall_slip_free_slip() {
     assert_hydrostatic(&run(Case::Still, s), "wall_slip");
     // The collapsing column runs along the floor.
     assert_changes(Case::Column, s, "wall_slip");
+}
+
+#[test]
+fn wall_surface_dry() {
+    let s = SolverParams {
+        wall_surface: WallSurface::Dry,
+        ..solver()
+    };
+    // In the still tank the wall particles at the water line become unknowns;
+    // the water stays hydrostatic.
+    assert_hydrostatic(&run(Case::Still, s), "wall_surface");
+    // The collapsing column: the test flags wet wall particles under the
+    // spreading front; with the option no wet wall particle is free surface
+    // and every dry one is.
+    let test = defaults(Case::Column);
+    let dry = assert_changes(Case::Column, s, "wall_surface");
+    // The flags are of the last step's r*, the positions of r^{k+1}, a step
+    // (under 0.1 L here) apart: read wet and dry with a margin of L/4.
+    let re = dry.sim.solver.re_factor * L;
+    let nearest_fluid = |r: &Run, i: usize| {
+        let p = &r.sim.particles;
+        (0..p.len())
+            .filter(|&j| p.kind[j] == Kind::Fluid)
+            .map(|j| (p.pos[j][0] - p.pos[i][0]).hypot(p.pos[j][1] - p.pos[i][1]))
+            .fold(f64::INFINITY, f64::min)
+    };
+    let walls = |r: &Run| -> Vec<(f64, bool)> {
+        let p = &r.sim.particles;
+        (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::Wall)
+            .map(|i| (nearest_fluid(r, i), p.free_surface[i]))
+            .collect()
+    };
+    let (clearly_wet, clearly_dry) = (re - 0.25 * L, re + 0.25 * L);
+    let flagged_wet = |r: &Run| {
+        walls(r)
+            .iter()
+            .filter(|&&(d, flag)| d < clearly_wet && flag)
+            .count()
+    };
+    assert!(
+        flagged_wet(&test) > 0,
+        "the test flags no wet wall particle"
+    );
+    assert_eq!(flagged_wet(&dry), 0, "a wet wall particle is free surface");
+    let dry_walls = walls(&dry);
+    let unflagged_dry = dry_walls
+        .iter()
+        .filter(|&&(d, flag)| d > clearly_dry && !flag)
+        .count();
+    assert_eq!(unflagged_dry, 0, "a dry wall particle is not free surface");
+    assert!(dry_walls.iter().any(|&(d, _)| d > clearly_dry));
 }
 
 #[test]

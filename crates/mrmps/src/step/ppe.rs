@@ -8,18 +8,22 @@ use crate::neighbors::NeighborList;
 use crate::operators::correction::inverse_moment_matrices_into;
 use crate::operators::divergence::{corrected_divergence_into, density_rate_divergence_into};
 use crate::operators::{collect_into, divergence_into, number_density_into};
-use crate::params::{DummyPressure, SourceDivergence, SurfaceDetection, WallSlip};
+use crate::params::{DummyPressure, SourceDivergence, SurfaceDetection, WallSlip, WallSurface};
 use crate::particles::Kind;
 use crate::pressure::assemble::PpeCoefficients;
 use crate::pressure::{assemble_ppe_into, solve_pcg_with, PpeSystem, SolveStats};
 use crate::resolution::Pairs;
 use crate::surface::{asymmetry_into, band_penalty, near_surface_into, SurfaceTest};
-use crate::walls::{fluid_pressure_gradient_into, free_slip_velocity_into, wall_normals_into};
+use crate::walls::{
+    fluid_pressure_gradient_into, free_slip_velocity_into, is_dry, wall_normals_into,
+};
 
 impl StepInputs<'_> {
     /// Free surface at r* (eq. 12-13): n*_i and |F_i|, then the test of
     /// `solver.surface` (|F_i| > α|F|⁰ of eq. 13, alone or inside the
-    /// number-density bounds of eq. 12). Dummies are never surface.
+    /// number-density bounds of eq. 12). Dummies are never surface; wall
+    /// particles take the same test, or with `solver.wall_surface = "dry"` are
+    /// surface only when no fluid particle is within r_e,ij.
     pub(super) fn free_surface(&self, s: &mut StepScratch) {
         let p = self.particles;
         number_density_into(&mut s.n_star, &s.pos_star, self.at_star(), &self.pairs);
@@ -44,8 +48,13 @@ impl StepInputs<'_> {
             beta_low: test.beta_low - band,
             ..test
         };
+        let dry_walls = self.solver.wall_surface == WallSurface::Dry;
+        let list = self.at_star();
         s.free_surface.clear();
         s.free_surface.extend((0..p.len()).map(|i| {
+            if dry_walls && p.kind[i] == Kind::Wall {
+                return is_dry(i, &p.kind, &s.pos_star, list, &self.pairs);
+            }
             let test = if self.pairs.class_of(i) > 0 {
                 &coarser
             } else {
