@@ -41,7 +41,13 @@
 # hashes since the dummies get no list of their own in frame 0 either, so
 # their number density is the empty sum (−0.0) there as in every later frame
 # (the same session): commit d75716d differs from it in the four
-# frame_00000 lines only.
+# frame_00000 lines only. Since the source's divergence sums within 2.6 L in
+# every row and only dry wall particles can be free surface (issue 14,
+# 2026-12-23: `solver.re_divergence_factor` unset = 2.6,
+# `re_divergence_scope = "everywhere"`, `wall_surface = "dry"`) the defaults
+# give validation/bitcheck_dry26.txt (the same on 1 and 2 threads), and
+# `--set solver.wall_surface='"test"' --set solver.re_divergence_factor=2.1`
+# gives bitcheck_jacobi095.txt again.
 set -euo pipefail
 bin=${1:-target/release/mrmps}
 shift || true

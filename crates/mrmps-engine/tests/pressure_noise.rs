@@ -6,12 +6,14 @@
 //! The dam break is chaotic after the impact, so the bounds come from an
 //! ensemble of runs that differ only in round-off (validation/noise_ensemble.sh;
 //! the history of each bound is in docs/VALIDATION.md, "Pressure noise"). With
-//! the defaults the six-member ensemble reads 0.159 ± 0.015 ρgH (members
-//! 0.145-0.188), 0.7 ± 0.8 % negative and a plateau of 0.501 ± 0.010, and this
-//! run 0.145, 0.8 % and 0.506: the scatter bound lies 2.7 standard deviations
+//! the defaults of 2026-12-23 (the source's divergence within 2.6 L, dry
+//! walls) the six-member ensemble reads 0.105 ± 0.013 ρgH (members
+//! 0.094-0.129), 0.4 ± 0.6 % negative and a plateau of 0.487 ± 0.005, and this
+//! run 0.105, 0 % and 0.496: the scatter bound lies 2.7 standard deviations
 //! above the mean, the plateau's three below it. The defaults before
-//! 2026-12-17 (scatter 0.274 ± 0.046, 4.0 % negative, plateau 0.429) fail all
-//! three. About 30 s in release.
+//! 2026-12-23 (0.159 ± 0.015, members 0.145-0.188) and before 2026-12-17
+//! (scatter 0.274 ± 0.046, 4.0 % negative, plateau 0.429) fail the scatter
+//! bound. About 30 s in release.
 
 use mrmps_engine::output;
 use mrmps_engine::runner::Silent;
@@ -21,9 +23,9 @@ use mrmps_engine::{case, RunOptions, Runner};
 use std::path::Path;
 
 /// Raw P1 scatter bound [ρgH].
-const P1_RAW_SCATTER_BOUND: f64 = 0.20;
+const P1_RAW_SCATTER_BOUND: f64 = 0.14;
 /// Share of negative raw P1 samples after the rise.
-const P1_NEGATIVE_SHARE_BOUND: f64 = 0.025;
+const P1_NEGATIVE_SHARE_BOUND: f64 = 0.02;
 /// Lowest mean raw P1 over t* ∈ [3, 5.5] [ρgH] (the experiment: 0.544).
 const P1_PLATEAU_LOWER_BOUND: f64 = 0.47;
 
@@ -83,19 +85,19 @@ fn coarse_dam_break_p1_noise_and_level_stay_within_their_bounds() {
 }
 
 /// Raw P1 scatter bound of the three-size dam break at scale 2 [ρgH].
-const MULTI_P1_RAW_SCATTER_BOUND: f64 = 0.26;
+const MULTI_P1_RAW_SCATTER_BOUND: f64 = 0.20;
 
 /// The three-size dam break (`cases/dam_break_multi.toml` at scale 2: sizes
 /// 0.04, 0.02 and 0.01 m, the finest at the wall) to 1.45 s: its wall sensor
 /// sits among fine particles, and coarser particles whose free-surface flag
 /// flipped in the shallow water at the wall made it twice as noisy as the
 /// single run's. With the free-surface band (`solver.surface_band` = 0.03) an
-/// ensemble of four (docs/VALIDATION.md, 2026-12-18) reads 0.179 ± 0.024
-/// (members 0.153-0.212), without it 0.325 ± 0.013; the bound lies about
-/// three standard deviations above the first and below the second. With
-/// γ = 0.005 three members read 0.193 ± 0.021, and this run 0.182; with the
-/// smoother's weight at 0.95 four members 0.184 ± 0.015 (0.171-0.204), and
-/// this run 0.177. About 60 s in release on one thread.
+/// ensemble of four (docs/VALIDATION.md, 2026-12-18) read 0.179 ± 0.024,
+/// without it 0.325 ± 0.013; with the defaults of 2026-12-18 four members
+/// read 0.184 ± 0.015 (2026-12-23). With the defaults of 2026-12-23 (the
+/// divergence within 2.6 L, dry walls) four members read 0.123 ± 0.024
+/// (0.101-0.156), and this run 0.101: the bound lies three standard
+/// deviations above their mean. About 60 s in release on one thread.
 #[test]
 fn three_size_dam_break_p1_noise_stays_within_its_bound() {
     let (scatter, _, _) = p1_noise("dam_break_multi.toml", 2.0);

@@ -101,11 +101,13 @@ pub enum WallSurface {
     /// The fluid's test (eq. 12-13, `solver.surface`) at wall particles too:
     /// a wall particle beside a jet a few particles thick reads a short
     /// number density and a large F, and is free surface.
-    #[default]
     Test,
     /// A wall particle is free surface only when it is dry: no fluid particle
     /// within r_e,ij of it. A wet one is always a PPE unknown, so the wall
-    /// under an arriving jet carries the pressure that stops it.
+    /// under an arriving jet carries the pressure that stops it. The default:
+    /// with the wide divergence it raises the H/d 60 dam break's first P1
+    /// peak from 0.45 to 0.59 ρgH (docs/VALIDATION.md, 2026-12-23).
+    #[default]
     Dry,
 }
 
@@ -141,6 +143,10 @@ pub enum SourceDivergence {
     Corrected,
 }
 
+/// r_e,div / L of the source's divergence where `solver.re_divergence_factor`
+/// is unset (with eq. 7; [`SolverParams::divergence_radius_factor`]).
+pub const DEFAULT_RE_DIVERGENCE_FACTOR: f64 = 2.6;
+
 /// Which PPE rows sum the source's divergence within `solver.re_divergence_factor`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
@@ -149,9 +155,10 @@ pub enum DivergenceScope {
     /// particle's divergence reads the fluid on one side of it only (its
     /// dummies stand still), so it sums fewer moving neighbours than a fluid
     /// particle; the wider radius averages more of them.
-    #[default]
     Walls,
-    /// The fluid's and the wall particles' rows.
+    /// The fluid's and the wall particles' rows. The default: the fluid rows
+    /// make most of the cut in the dam break's P1 noise (docs/VALIDATION.md).
+    #[default]
     Everywhere,
 }
 
@@ -267,15 +274,17 @@ pub struct SolverParams {
     /// r_e,lap / L for the Laplacian.
     pub re_lap_factor: f64,
     /// r_e,div / L, the radius of the source's divergence (eq. 7) in the rows
-    /// of `re_divergence_scope`; unset, it is `re_factor`. At most
-    /// `re_lap_factor` (its sums run over the Laplacian's neighbour list), and
-    /// only with `source_divergence = "eq7"`. On the dam break 2.6 everywhere
-    /// cuts the raw P1 scatter from 0.135 to 0.073 ρgH at H/d 60 and from
-    /// 0.224 to 0.096 at H/d 120 (three runs; the plateau rises from 0.496
-    /// to 0.525), but softens the first impact (its smoothed peak 0.55 → 0.45 at
-    /// H/d 60) and lowers the H/d 30 plateau by 0.03, so it is not the
-    /// default yet; the still tank A1 stays within its bound (7.9e-5 m/s;
-    /// docs/VALIDATION.md, issue 14).
+    /// of `re_divergence_scope`. At most `re_lap_factor` (its sums run over the
+    /// Laplacian's neighbour list), and only with `source_divergence = "eq7"`.
+    /// Unset, [`SolverParams::divergence_radius_factor`] gives the default:
+    /// the larger of `re_factor` and [`DEFAULT_RE_DIVERGENCE_FACTOR`] (2.6),
+    /// within `re_lap_factor`, for eq. 7, and `re_factor` for the other
+    /// divergences. On the dam break 2.6 everywhere (with dry walls, below)
+    /// cuts the raw P1 scatter from 0.135 to 0.073 ρgH at H/d 60 and from 0.224
+    /// to 0.10 at H/d 120, and raises the H/d 120 plateau from 0.496 to 0.53;
+    /// alone it softens the first impact (0.55 → 0.45 at H/d 60), which the dry
+    /// walls give back (0.59). Set it to `re_factor` (2.1) for the paper's
+    /// source (docs/VALIDATION.md, issue 14, 2026-12-23).
     pub re_divergence_factor: Option<f64>,
     /// The rows `re_divergence_factor` applies to.
     pub re_divergence_scope: DivergenceScope,
@@ -411,7 +420,7 @@ impl Default for SolverParams {
             re_factor: 2.1,
             re_lap_factor: 4.0,
             re_divergence_factor: None,
-            re_divergence_scope: DivergenceScope::Walls,
+            re_divergence_scope: DivergenceScope::Everywhere,
             laplacian: LaplacianWeight::Kernel,
             gamma: 0.005,
             gamma_mixed: 0.0,
@@ -419,7 +428,7 @@ impl Default for SolverParams {
             source_divergence: SourceDivergence::Eq7,
             wall_slip: WallSlip::NoSlip,
             dummy_pressure: DummyPressure::Hydrostatic,
-            wall_surface: WallSurface::Test,
+            wall_surface: WallSurface::Dry,
             error_compensation: false,
             gradient: GradientForm::PMin,
             multires_weighting: PairWeighting::Consistent,
@@ -599,6 +608,24 @@ impl Physics {
 }
 
 impl SolverParams {
+    /// r_e,div / L as the step uses it: `re_divergence_factor` where set;
+    /// unset, the larger of `re_factor` and [`DEFAULT_RE_DIVERGENCE_FACTOR`]
+    /// within `re_lap_factor` with eq. 7. `None`: the divergence sums within
+    /// r_e (unset with another `source_divergence`, or where the default
+    /// would not widen it).
+    pub fn divergence_radius_factor(&self) -> Option<f64> {
+        match self.re_divergence_factor {
+            Some(f) => Some(f),
+            None if self.source_divergence == SourceDivergence::Eq7 => {
+                let f = DEFAULT_RE_DIVERGENCE_FACTOR
+                    .max(self.re_factor)
+                    .min(self.re_lap_factor);
+                (f > self.re_factor).then_some(f)
+            }
+            None => None,
+        }
+    }
+
     /// The values that cannot be simulated (empty when all are fine).
     pub fn issues(&self) -> Vec<ParamIssue> {
         let mut is = Issues(Vec::new());

@@ -284,6 +284,7 @@ fn re_factor_and_re_lap_factor() {
 fn re_divergence_factor_in_the_wall_rows_and_everywhere() {
     let walls = SolverParams {
         re_divergence_factor: Some(3.1),
+        re_divergence_scope: DivergenceScope::Walls,
         ..solver()
     };
     let everywhere = SolverParams {
@@ -304,13 +305,57 @@ fn re_divergence_factor_in_the_wall_rows_and_everywhere() {
         &run(Case::Column, walls),
         &run(Case::Column, everywhere)
     ));
-    // Set to r_e it is the default, bit for bit.
-    let same = SolverParams {
-        re_divergence_factor: Some(solver().re_factor),
-        re_divergence_scope: DivergenceScope::Everywhere,
+    // Unset, it is 2.6 everywhere, bit for bit.
+    assert_eq!(solver().re_divergence_factor, None);
+    assert_eq!(solver().divergence_radius_factor(), Some(2.6));
+    let explicit = SolverParams {
+        re_divergence_factor: Some(2.6),
         ..solver()
     };
-    assert!(!differ(&run(Case::Column, same), &defaults(Case::Column)));
+    assert!(!differ(
+        &run(Case::Column, explicit),
+        &defaults(Case::Column)
+    ));
+    // Set to r_e it is the paper's sum within r_e in every row: the scope
+    // no longer matters, and it differs from the default.
+    let at_re = |scope| SolverParams {
+        re_divergence_factor: Some(solver().re_factor),
+        re_divergence_scope: scope,
+        ..solver()
+    };
+    let paper = run(Case::Column, at_re(DivergenceScope::Everywhere));
+    assert!(!differ(
+        &paper,
+        &run(Case::Column, at_re(DivergenceScope::Walls))
+    ));
+    assert!(differ(&paper, &defaults(Case::Column)));
+}
+
+#[test]
+fn the_default_divergence_radius_follows_the_other_radii() {
+    let with = |re_factor, re_lap_factor, source_divergence| {
+        SolverParams {
+            re_factor,
+            re_lap_factor,
+            source_divergence,
+            ..solver()
+        }
+        .divergence_radius_factor()
+    };
+    assert_eq!(with(2.1, 4.0, SourceDivergence::Eq7), Some(2.6));
+    // Never narrower than r_e, never past r_e,lap.
+    assert_eq!(with(3.1, 4.0, SourceDivergence::Eq7), None);
+    assert_eq!(with(2.1, 2.4, SourceDivergence::Eq7), Some(2.4));
+    assert_eq!(with(2.1, 2.1, SourceDivergence::Eq7), None);
+    // The other divergences sum within r_e.
+    assert_eq!(with(2.1, 4.0, SourceDivergence::DensityRate), None);
+    assert_eq!(with(2.1, 4.0, SourceDivergence::Corrected), None);
+    // Set, it is what was set.
+    let set = SolverParams {
+        re_divergence_factor: Some(3.1),
+        ..solver()
+    };
+    assert_eq!(set.divergence_radius_factor(), Some(3.1));
 }
 
 // ---- PPE source ------------------------------------------------------------
@@ -456,19 +501,22 @@ fn wall_slip_free_slip() {
 }
 
 #[test]
-fn wall_surface_dry() {
+fn wall_surface_dry_and_test() {
+    // Dry is the default; the fluid's test at the walls is the option.
+    assert_eq!(solver().wall_surface, WallSurface::Dry);
     let s = SolverParams {
-        wall_surface: WallSurface::Dry,
+        wall_surface: WallSurface::Test,
         ..solver()
     };
-    // In the still tank the wall particles at the water line become unknowns;
-    // the water stays hydrostatic.
-    assert_hydrostatic(&run(Case::Still, s), "wall_surface");
+    // In the still tank both keep the water hydrostatic (with the test the
+    // wall particles at the water line are surface, dry they are unknowns).
+    assert_hydrostatic(&defaults(Case::Still), "wall_surface dry");
+    assert_hydrostatic(&run(Case::Still, s), "wall_surface test");
     // The collapsing column: the test flags wet wall particles under the
-    // spreading front; with the option no wet wall particle is free surface
-    // and every dry one is.
-    let test = defaults(Case::Column);
-    let dry = assert_changes(Case::Column, s, "wall_surface");
+    // spreading front; dry, no wet wall particle is free surface and every
+    // dry one is.
+    let test = assert_changes(Case::Column, s, "wall_surface");
+    let dry = defaults(Case::Column);
     // The flags are of the last step's r*, the positions of r^{k+1}, a step
     // (under 0.1 L here) apart: read wet and dry with a margin of L/4.
     let re = dry.sim.solver.re_factor * L;

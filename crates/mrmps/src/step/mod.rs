@@ -188,7 +188,7 @@ impl StepInputs<'_> {
     /// the skin, it holds every pair within r_e,div ≤ r_e,lap at r* too); the
     /// others the short one.
     fn divergence_sum(&self, kind: Kind, star: bool) -> (&NeighborList, DivergenceRadius) {
-        let own = self.solver.re_divergence_factor.is_some()
+        let own = self.solver.divergence_radius_factor().is_some()
             && match self.solver.re_divergence_scope {
                 DivergenceScope::Walls => kind == Kind::Wall,
                 DivergenceScope::Everywhere => true,
@@ -266,7 +266,7 @@ impl Simulation {
             solver.re_lap_factor,
             solver.multires_weighting,
         );
-        if let Some(factor) = solver.re_divergence_factor {
+        if let Some(factor) = solver.divergence_radius_factor() {
             resolution = resolution.with_divergence_radius(factor);
         }
         let l = resolution.min_spacing();

@@ -385,10 +385,13 @@ fn reordering_changes_the_round_off_only() {
         "the column must move: {}",
         plain.particles.max_speed()
     );
-    // Measured: 1.3e-10 m and 7e-8 of the largest pressure (4 kPa), as two
+    // Measured: 4.5e-9 m and 7e-8 of the largest pressure (4 kPa), as two
     // PPE solves to the tolerance 1e-6 from data that differ in round-off
-    // give; 226 iterations both ways.
-    assert!(worst_pos < 1e-9, "positions differ by {worst_pos} m");
+    // give (a pressure 1e-6 off moves a particle by about 1e-9 m a step
+    // here; 1.3e-10 m with the source's divergence within r_e, before
+    // 2026-12-23). The bound is 1e-6 of the spacing: a permutation that mixed
+    // up two particles' arrays would move them by a spacing.
+    assert!(worst_pos < 1e-6 * 0.02, "positions differ by {worst_pos} m");
     assert!(
         worst_p < 1e-6 * scale,
         "pressures differ by {worst_p} Pa of {scale}"
