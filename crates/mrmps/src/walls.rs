@@ -324,6 +324,7 @@ mod tests {
         assert!(fitted > 20, "{fitted}");
         assert!(refused > 0, "{refused}");
     }
+
     #[test]
     fn a_wall_particle_is_dry_exactly_when_no_fluid_lies_within_r_e() {
         let (p, resolution, list) = tank_with_lists();
