@@ -182,8 +182,9 @@ impl StepInputs<'_> {
     }
 
     /// The list and the radius eq. 7 sums with in the rows of particles of
-    /// `kind`, at r* (`star`) or at r^k: its own r_e,div where
-    /// `solver.re_divergence_factor` is set for those rows, r_e elsewhere. A
+    /// `kind`, at r* (`star`) or at r^k: its own r_e,div in the rows of
+    /// `solver.re_divergence_scope` where `SolverParams::divergence_radius_factor`
+    /// gives one (`re_divergence_factor`, or its default), r_e elsewhere. A
     /// radius past r_e takes the long list (built at r^k within r_e,lap plus
     /// the skin, it holds every pair within r_e,div ≤ r_e,lap at r* too); the
     /// others the short one.
