@@ -36,7 +36,7 @@ for colour, arg in zip(plt.rcParams["axes.prop_cycle"].by_key()["color"], sys.ar
         width = max(1, int(round(0.1 / (t[2] - t[1]))))
         smooth = np.convolve(p, np.ones(width) / width, mode="same")
         ax[0].plot(t, smooth, color=colour, lw=0.7,
-                   label=f"{label} ({len(members)} members)" if k == 0 else None)
+                   label=f"{label} ({len(members)} member{'' if len(members) == 1 else 's'})" if k == 0 else None)
         if k == 0:
             ax[1].plot(t, p, color=colour, lw=0.5, label=f"{label}, member 0")
 for a in ax:

@@ -174,7 +174,7 @@ impl StepInputs<'_> {
     /// ⟨∇·u*⟩ at r* for the source, by `solver.source_divergence` (eq. 7, the
     /// number-density rate or the corrected form), over the velocity of
     /// `solver.wall_slip` at the wall and dummy particles (walls.rs). Fluid and
-    /// wall rows; 0 at dummies.
+    /// wall rows off the free surface; 0 at dummies and on the surface.
     fn source_divergence(&self, s: &mut StepScratch) {
         let p = self.particles;
         let vel = match self.solver.wall_slip {
@@ -200,10 +200,18 @@ impl StepInputs<'_> {
         // the wall particles read the passing fluid as expansion: P1's plateau
         // fell to −0.42 ρgH at H/d = 30, docs/VALIDATION.md).
         let slip = self.solver.wall_slip == WallSlip::FreeSlip;
-        let rows = |i: usize| match p.kind[i] {
-            Kind::Fluid => true,
-            Kind::Wall => !slip,
-            Kind::Dummy => false,
+        // The source is read only in the rows of the unknowns (assemble), so
+        // the free-surface particles, whose pressure is 0, are left out: a
+        // fifth of the fluid in the violent phase, and the divergence within
+        // 2.6 L is the costliest of the step's sums at r*.
+        let surface = &s.free_surface;
+        let rows = |i: usize| {
+            !surface[i]
+                && match p.kind[i] {
+                    Kind::Fluid => true,
+                    Kind::Wall => !slip,
+                    Kind::Dummy => false,
+                }
         };
         match method {
             SourceDivergence::Eq7 => {
@@ -221,8 +229,8 @@ impl StepInputs<'_> {
                     );
                 } else {
                     // Two passes, so that the fluid rows walk the short list.
-                    let fluid = |i: usize| p.kind[i] == Kind::Fluid;
-                    let walls = |i: usize| p.kind[i] == Kind::Wall && !slip;
+                    let fluid = |i: usize| p.kind[i] == Kind::Fluid && !surface[i];
+                    let walls = |i: usize| p.kind[i] == Kind::Wall && !slip && !surface[i];
                     let (div, wall) = (&mut s.divergence, &mut s.wall_divergence);
                     divergence_into(div, pos, vel, fluid_list, pairs, fluid_radius, fluid);
                     divergence_into(wall, pos, vel, wall_list, pairs, wall_radius, walls);
@@ -256,7 +264,7 @@ impl StepInputs<'_> {
             }
         }
         if slip {
-            let wall_rows = |i: usize| p.kind[i] == Kind::Wall;
+            let wall_rows = |i: usize| p.kind[i] == Kind::Wall && !surface[i];
             let wall = &mut s.wall_divergence;
             match method {
                 SourceDivergence::DensityRate => {
