@@ -47,7 +47,11 @@
 # `re_divergence_scope = "everywhere"`, `wall_surface = "dry"`) the defaults
 # give validation/bitcheck_dry26.txt (the same on 1 and 2 threads), and
 # `--set solver.wall_surface='"test"' --set solver.re_divergence_factor=2.1`
-# gives bitcheck_jacobi095.txt again.
+# gives bitcheck_jacobi095.txt again. Since the source's divergence reads the
+# wall particles as free-slip (`solver.wall_slip = "free_slip"`, issue 14,
+# 2026-12-23, night) the defaults give validation/bitcheck_freeslip.txt (the
+# same on 1 and 2 threads), and `--set solver.wall_slip='"no_slip"'` gives
+# bitcheck_dry26.txt again.
 set -euo pipefail
 bin=${1:-target/release/mrmps}
 shift || true

@@ -13,7 +13,14 @@
 //! above the mean, the plateau's three below it. The defaults before
 //! 2026-12-23 (0.159 ± 0.015, members 0.145-0.188) and before 2026-12-17
 //! (scatter 0.274 ± 0.046, 4.0 % negative, plateau 0.429) fail the scatter
-//! bound. About 30 s in release.
+//! bound. With free slip in the source's divergence (`wall_slip = "free_slip"`,
+//! the default since 2026-12-23, night) six members read 0.107 ± 0.018
+//! (0.078-0.131), 1.3 ± 0.9 % negative (0.5-2.8 %) and a plateau of 0.500 ±
+//! 0.010, and this run 0.097, 1.8 % and 0.494. The negative-share bound moved
+//! from 2 % to 3.5 %, 2.5 standard deviations above the new mean: 2 % lay
+//! inside the new ensemble's spread (two of six members above it), and the
+//! defaults before 2026-12-17 (4.0 %) still fail it. The other two bounds are
+//! unchanged. About 30 s in release.
 
 use mrmps_engine::output;
 use mrmps_engine::runner::Silent;
@@ -25,7 +32,7 @@ use std::path::Path;
 /// Raw P1 scatter bound [ρgH].
 const P1_RAW_SCATTER_BOUND: f64 = 0.14;
 /// Share of negative raw P1 samples after the rise.
-const P1_NEGATIVE_SHARE_BOUND: f64 = 0.02;
+const P1_NEGATIVE_SHARE_BOUND: f64 = 0.035;
 /// Lowest mean raw P1 over t* ∈ [3, 5.5] [ρgH] (the experiment: 0.544).
 const P1_PLATEAU_LOWER_BOUND: f64 = 0.47;
 
@@ -97,7 +104,9 @@ const MULTI_P1_RAW_SCATTER_BOUND: f64 = 0.20;
 /// read 0.184 ± 0.015 (2026-12-23). With the defaults of 2026-12-23 (the
 /// divergence within 2.6 L, dry walls) four members read 0.123 ± 0.024
 /// (0.101-0.156), and this run 0.101: the bound lies three standard
-/// deviations above their mean. About 60 s in release on one thread.
+/// deviations above their mean. With free slip (the default since
+/// 2026-12-23, night) four members read 0.109 ± 0.011 and this run 0.107.
+/// About 60 s in release on one thread.
 #[test]
 fn three_size_dam_break_p1_noise_stays_within_its_bound() {
     let (scatter, _, _) = p1_noise("dam_break_multi.toml", 2.0);

@@ -85,11 +85,18 @@ pub enum SurfaceDetection {
 #[serde(rename_all = "snake_case")]
 pub enum WallSlip {
     /// u = 0 at wall and dummy particles.
-    #[default]
     NoSlip,
     /// In the fluid rows, wall particles carry the tangential part of the
     /// fluid velocity around them and dummies their wall particle's: only the
-    /// normal velocity jumps at the wall. The wall rows keep u = 0.
+    /// normal velocity jumps at the wall. The wall rows keep u = 0. The
+    /// default since 2026-12-23: with u = 0 at the wall particles, eq. 7 reads
+    /// the fluid sliding past them as a divergence that changes sign at each
+    /// one, and the pressure beside the wall cycles at u/L (the run-up at the
+    /// first impact: 1.2 ms at H/d 120, sampled every 2 ms). Free slip takes
+    /// the raw P1 scatter of the H/d 120 dam break from 0.10 to 0.075 ρgH, its
+    /// negative samples from 1-1.7 % to 0.3-0.5 % and its plateau from
+    /// 0.52-0.54 to 0.55 (experiment 0.544; docs/VALIDATION.md).
+    #[default]
     FreeSlip,
 }
 
@@ -426,7 +433,7 @@ impl Default for SolverParams {
             gamma_mixed: 0.0,
             gamma_near_surface: 0.0,
             source_divergence: SourceDivergence::Eq7,
-            wall_slip: WallSlip::NoSlip,
+            wall_slip: WallSlip::FreeSlip,
             dummy_pressure: DummyPressure::Hydrostatic,
             wall_surface: WallSurface::Dry,
             error_compensation: false,

@@ -489,13 +489,16 @@ fn shifting() {
 }
 
 #[test]
-fn wall_slip_free_slip() {
+fn wall_slip_free_and_no_slip() {
+    // Free slip is the default; u = 0 at the wall (the paper's) the option.
+    assert_eq!(solver().wall_slip, WallSlip::FreeSlip);
     let s = SolverParams {
-        wall_slip: WallSlip::FreeSlip,
+        wall_slip: WallSlip::NoSlip,
         ..solver()
     };
-    // In still water no fluid particle moves along a wall: nothing to change.
-    assert_hydrostatic(&run(Case::Still, s), "wall_slip");
+    // In still water no fluid particle moves along a wall: both stay still.
+    assert_hydrostatic(&defaults(Case::Still), "wall_slip free");
+    assert_hydrostatic(&run(Case::Still, s), "wall_slip no-slip");
     // The collapsing column runs along the floor.
     assert_changes(Case::Column, s, "wall_slip");
 }
