@@ -201,9 +201,10 @@ impl StepInputs<'_> {
         // fell to −0.42 ρgH at H/d = 30, docs/VALIDATION.md).
         let slip = self.solver.wall_slip == WallSlip::FreeSlip;
         // The source is read only in the rows of the unknowns (assemble), so
-        // the free-surface particles, whose pressure is 0, are left out: a
-        // fifth of the fluid in the violent phase, and the divergence within
-        // 2.6 L is the costliest of the step's sums at r*.
+        // the free-surface particles, whose pressure is 0, are left out: the
+        // divergence within 2.6 L is the costliest of the step's sums at r*
+        // (4 % fewer of the source's instructions at t = 1 s of the H/d 60
+        // dam break, callgrind; more where more of the fluid is surface).
         let surface = &s.free_surface;
         let rows = |i: usize| {
             !surface[i]
