@@ -230,8 +230,8 @@ impl StepInputs<'_> {
                     );
                 } else {
                     // Two passes, so that the fluid rows walk the short list.
-                    let fluid = |i: usize| p.kind[i] == Kind::Fluid && !surface[i];
-                    let walls = |i: usize| p.kind[i] == Kind::Wall && !slip && !surface[i];
+                    let fluid = |i: usize| p.kind[i] == Kind::Fluid && rows(i);
+                    let walls = |i: usize| p.kind[i] == Kind::Wall && rows(i);
                     let (div, wall) = (&mut s.divergence, &mut s.wall_divergence);
                     divergence_into(div, pos, vel, fluid_list, pairs, fluid_radius, fluid);
                     divergence_into(wall, pos, vel, wall_list, pairs, wall_radius, walls);
