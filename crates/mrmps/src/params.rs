@@ -313,9 +313,13 @@ pub struct SolverParams {
     /// γ of eq. 11 for particles with a neighbour of another size within r_e,ij.
     /// Their number density is off by up to ±10 % on a perfect two-size lattice
     /// (operators/interface_tests.rs), and the density term turns that static
-    /// error into pressure: on A2 at H/d = 50/25, γ = 0.01 there keeps the tank
-    /// at 0.1-0.2 J/m, γ = 0 lets it settle (docs/VALIDATION.md). So 0: those
-    /// particles keep the divergence-free source only.
+    /// error into pressure. Default 0: those particles keep the divergence
+    /// source only. 0.0025 lowers A2's kinetic energy over 4-5 s from 1.66e-5
+    /// to 1.10e-5 J/m at the shipped spacings (a uniform tank at the coarse
+    /// one holds 7.7e-6), but raises it 1.1-1.6 times at coarser ones, raises
+    /// the three-size dam break's field noise and negative P1 samples, and
+    /// 0.01 grows without bound on A2 (docs/VALIDATION.md, issue 14,
+    /// 2026-12-24).
     pub gamma_mixed: f64,
     /// γ of eq. 11 for particles with a free-surface particle within r_e,ij.
     /// Their number density is cut short by the surface, not by expansion: on
@@ -323,7 +327,7 @@ pub struct SolverParams {
     /// below n⁰ at r_e = 2.1 L and 9.2 % at 3.1 L, and in the flow at the right
     /// wall the fluid off the surface reads 5-12 % below n⁰
     /// (docs/VALIDATION.md); the density term turns that deficit into suction.
-    /// `gamma_mixed` comes first where both apply. Default 0: those particles
+    /// The smaller of the two γ applies where both rules do. Default 0: those particles
     /// keep the divergence source only (with shifting on, the dam break's raw P1
     /// scatter falls by 44 % at H/d 30 and at H/d 60, its plateau rises by
     /// 0.04, the still tanks stay still; docs/VALIDATION.md). Set it to `gamma`

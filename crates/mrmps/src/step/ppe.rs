@@ -12,7 +12,8 @@ use crate::operators::laplacian::chl_term_into;
 use crate::operators::pressure_gradient_into;
 use crate::operators::{collect_into, divergence_into, number_density_into};
 use crate::params::{
-    DummyPressure, GradientForm, SourceDivergence, SurfaceDetection, WallSlip, WallSurface,
+    DummyPressure, GradientForm, SolverParams, SourceDivergence, SurfaceDetection, WallSlip,
+    WallSurface,
 };
 use crate::particles::Kind;
 use crate::pressure::assemble::PpeCoefficients;
@@ -101,7 +102,7 @@ impl StepInputs<'_> {
     /// ⟨∇·u*⟩ by eq. 7 at r* (fluid and wall particles), n^k at r^k as eq. 11
     /// writes it; γ is `gamma_mixed` at particles with a neighbour of another
     /// size within r_e,ij and `gamma_near_surface` at those with a free-surface
-    /// particle within r_e,ij.
+    /// particle within r_e,ij, the smaller where both ([`density_term_gamma`]).
     pub(super) fn ppe_source(&self, s: &mut StepScratch) {
         let p = self.particles;
         let (rho, dt) = (self.physics.density, self.dt);
@@ -120,13 +121,7 @@ impl StepInputs<'_> {
         let (divergence, n_k) = (&s.divergence, &s.n_k);
         collect_into(&mut s.source, p.len(), |i| {
             let n0 = self.pairs.own(i).n0;
-            let gamma = if mixed[i] {
-                self.solver.gamma_mixed
-            } else if band && near_surface[i] {
-                near_gamma
-            } else {
-                self.solver.gamma
-            };
+            let gamma = density_term_gamma(self.solver, mixed[i], band && near_surface[i]);
             (1.0 - gamma) * rho / dt * divergence[i] - gamma * rho / (dt * dt) * (n_k[i] - n0) / n0
         });
         if self.solver.error_compensation {
@@ -446,6 +441,20 @@ impl StepInputs<'_> {
     }
 }
 
+/// γ of eq. 11 at a particle: `gamma_mixed` where it has a neighbour of
+/// another size, `gamma_near_surface` where it has a free-surface neighbour
+/// (`near_surface` is false when that γ is the bulk's), the smaller of the two
+/// where both hold (each exists to remove a spurious density error: the
+/// two-size lattice's and the surface's), and `gamma` elsewhere.
+fn density_term_gamma(solver: &SolverParams, mixed: bool, near_surface: bool) -> f64 {
+    match (mixed, near_surface) {
+        (true, true) => solver.gamma_mixed.min(solver.gamma_near_surface),
+        (true, false) => solver.gamma_mixed,
+        (false, true) => solver.gamma_near_surface,
+        (false, false) => solver.gamma,
+    }
+}
+
 /// Whether each particle has a neighbour of another size within the pair radius
 /// r_e,ij at `pos` (never, with one size).
 fn mixed_neighbourhoods_into(
@@ -468,4 +477,31 @@ fn mixed_neighbourhoods_into(
             pairs.class_of(j) != ci && d[0] * d[0] + d[1] * d[1] < re * re
         })
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_density_term_takes_the_smaller_gamma_where_two_rules_apply() {
+        let s = SolverParams {
+            gamma: 0.005,
+            gamma_mixed: 0.0025,
+            gamma_near_surface: 0.0,
+            ..SolverParams::default()
+        };
+        assert_eq!(density_term_gamma(&s, false, false), 0.005);
+        assert_eq!(density_term_gamma(&s, true, false), 0.0025);
+        assert_eq!(density_term_gamma(&s, false, true), 0.0);
+        assert_eq!(density_term_gamma(&s, true, true), 0.0);
+        // The paper's one γ near the surface, none between sizes.
+        let paper_surface = SolverParams {
+            gamma_mixed: 0.0,
+            gamma_near_surface: 0.005,
+            ..s
+        };
+        assert_eq!(density_term_gamma(&paper_surface, true, true), 0.0);
+        assert_eq!(density_term_gamma(&paper_surface, false, true), 0.005);
+    }
 }
