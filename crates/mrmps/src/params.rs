@@ -315,7 +315,7 @@ pub struct SolverParams {
     /// (operators/interface_tests.rs), and the density term turns that static
     /// error into pressure. Default 0: those particles keep the divergence
     /// source only. 0.0025 lowers A2's kinetic energy over 4-5 s from 1.66e-5
-    /// to 1.10e-5 J/m at the shipped spacings (a uniform tank at the coarse
+    /// to 1.09e-5 J/m at the shipped spacings (a uniform tank at the coarse
     /// one holds 7.7e-6), but raises it 1.1-1.6 times at coarser ones, raises
     /// the three-size dam break's field noise and negative P1 samples, and
     /// 0.01 grows without bound on A2 (docs/VALIDATION.md, issue 14,
