@@ -3,7 +3,7 @@
 //! number-density pre-test of eq. 12.
 
 use crate::neighbors::NeighborList;
-use crate::operators::{collect_into, offset, DIM};
+use crate::operators::{collect_into, offset, offset_within, DIM};
 use crate::params::SurfaceDetection;
 use crate::reference::ReferenceValues;
 use crate::resolution::Pairs;
@@ -39,11 +39,10 @@ pub fn asymmetry_into(out: &mut Vec<f64>, pos: &[[f64; 2]], list: &NeighborList,
         let mut f = [0.0; 2];
         for &j in list.of(i) {
             let j = j as usize;
-            let (d, r) = offset(pos, i, j);
             let c = pairs.pair(i, j);
-            if r >= c.re || r == 0.0 {
+            let Some((d, r)) = offset_within(pos, i, j, c.re) else {
                 continue;
-            }
+            };
             let w = c.divergence * kernel.weight(r, c.re) / r;
             f[0] -= d[0] * w;
             f[1] -= d[1] * w;

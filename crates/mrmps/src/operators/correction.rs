@@ -7,7 +7,7 @@
 //! hydrostatic field is a force proportional to ρ g × the local strain, which
 //! feeds growing shear waves).
 
-use super::{collect_into, offset, DIM};
+use super::{collect_into, offset_within, DIM};
 use crate::neighbors::NeighborList;
 use crate::resolution::Pairs;
 
@@ -52,11 +52,10 @@ pub fn inverse_moment_matrices_into(
         let mut m = [[0.0; 2]; 2];
         for &j in list.of(i) {
             let j = j as usize;
-            let (d, r) = offset(pos, i, j);
             let c = pairs.pair(i, j);
-            if r >= c.re || r == 0.0 {
+            let Some((d, r)) = offset_within(pos, i, j, c.re) else {
                 continue;
-            }
+            };
             let w = DIM / n0 * c.gradient * kernel.weight(r, c.re) / (r * r);
             m[0][0] += w * d[0] * d[0];
             m[0][1] += w * d[0] * d[1];

@@ -5,7 +5,7 @@
 //! radius ([`DivergenceRadius`]; `solver.re_divergence_factor`); the corrected
 //! and the number-density-rate forms sum within r_e.
 
-use super::{collect_into, offset, DIM};
+use super::{collect_into, offset_within, DIM};
 use crate::neighbors::NeighborList;
 use crate::resolution::{PairConstants, Pairs};
 
@@ -77,16 +77,14 @@ fn for_velocity_pairs(
 ) {
     for &j in list.of(i) {
         let j = j as usize;
-        let (d, r) = offset(pos, i, j);
         let c = pairs.pair(i, j);
         let reach = match radius {
             DivergenceRadius::Operators => c.re,
             DivergenceRadius::Own => c.re_div,
         };
-        if r >= reach || r == 0.0 {
-            continue;
+        if let Some((d, r)) = offset_within(pos, i, j, reach) {
+            f(d, r, c, [vel[j][0] - vel[i][0], vel[j][1] - vel[i][1]]);
         }
-        f(d, r, c, [vel[j][0] - vel[i][0], vel[j][1] - vel[i][1]]);
     }
 }
 

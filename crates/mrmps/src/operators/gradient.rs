@@ -3,7 +3,7 @@
 //! - eq. 5 (difference):   (d/n⁰) Σ (P_j − P_i)(r_j − r_i) W / |r_j − r_i|²,
 //! - P_min:                (d/n⁰) Σ (P_j − P̂_i)(r_j − r_i) W / |r_j − r_i|², P̂_i = min(P_i, P_j).
 
-use super::{collect_into, offset, DIM};
+use super::{collect_into, offset, offset_within, DIM};
 use crate::neighbors::NeighborList;
 use crate::params::GradientForm;
 use crate::resolution::Pairs;
@@ -55,11 +55,10 @@ pub fn pressure_gradient_into(
         };
         for &j in list.of(i) {
             let j = j as usize;
-            let (d, r) = offset(pos, i, j);
             let pc = pairs.pair(i, j);
-            if r >= pc.re || r == 0.0 {
+            let Some((d, r)) = offset_within(pos, i, j, pc.re) else {
                 continue;
-            }
+            };
             // Eq. 16: the pair term of eq. 6 times the pair's gradient weight.
             let c = pc.gradient * (p[j] - reference) / (r * r) * kernel.weight(r, pc.re);
             g[0] += c * d[0];

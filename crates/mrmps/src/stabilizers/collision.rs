@@ -2,7 +2,7 @@
 //! pair closer than α·(L_i + L_j)/2 exchanges normal momentum with restitution e.
 
 use crate::neighbors::NeighborList;
-use crate::operators::{collect_into, offset};
+use crate::operators::{collect_into, offset_within};
 use crate::params::Collision;
 use crate::particles::Kind;
 
@@ -38,11 +38,10 @@ pub fn collide_into(
         let mi = spacing[i] * spacing[i];
         for &j in list.of(i) {
             let j = j as usize;
-            let (d, r) = offset(pos, i, j);
             let limit = c.distance * 0.5 * (spacing[i] + spacing[j]);
-            if r >= limit || r == 0.0 {
+            let Some((d, r)) = offset_within(pos, i, j, limit) else {
                 continue;
-            }
+            };
             let e = [d[0] / r, d[1] / r];
             let approach = (vel[i][0] - vel[j][0]) * e[0] + (vel[i][1] - vel[j][1]) * e[1];
             if approach <= 0.0 {

@@ -13,7 +13,7 @@
 //! surface nor the rows under it are pushed outwards. Each shift is capped at `max_shift`·L_i.
 
 use crate::neighbors::NeighborList;
-use crate::operators::{collect_into, offset, DIM};
+use crate::operators::{collect_into, offset_within, DIM};
 use crate::params::Shifting;
 use crate::particles::Kind;
 use crate::resolution::Pairs;
@@ -64,11 +64,10 @@ pub fn shift_displacements_into(
         let mut near_surface = p.free_surface[i];
         for &j in list.of(i) {
             let j = j as usize;
-            let (d, r) = offset(p.pos, i, j);
             let c = pairs.pair(i, j);
-            if r >= c.re || r == 0.0 {
+            let Some((d, r)) = offset_within(p.pos, i, j, c.re) else {
                 continue;
-            }
+            };
             near_surface |= p.free_surface[j];
             // Between sizes each neighbour counts by the area it stands
             // for, as in the number density: a perfect two-size lattice
