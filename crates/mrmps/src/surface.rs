@@ -47,7 +47,10 @@ pub fn asymmetry_into(out: &mut Vec<f64>, pos: &[[f64; 2]], list: &NeighborList,
             f[0] -= d[0] * w;
             f[1] -= d[1] * w;
         }
-        DIM / pairs.own(i).n0 * f[0].hypot(f[1])
+        // √(x² + y²), not libm's `hypot` (0.9 % of a late step in a profile,
+        // docs/PERFORMANCE.md): |F| is only compared with the thresholds of
+        // eq. 13, and F never comes near overflow.
+        DIM / pairs.own(i).n0 * (f[0] * f[0] + f[1] * f[1]).sqrt()
     });
 }
 
