@@ -3,7 +3,7 @@
 //! - eq. 5 (difference):   (d/n⁰) Σ (P_j − P_i)(r_j − r_i) W / |r_j − r_i|²,
 //! - P_min:                (d/n⁰) Σ (P_j − P̂_i)(r_j − r_i) W / |r_j − r_i|², P̂_i = min(P_i, P_j).
 
-use super::{collect_into, offset, offset_within, DIM};
+use super::{collect_into, offset_within, DIM};
 use crate::neighbors::NeighborList;
 use crate::params::GradientForm;
 use crate::resolution::Pairs;
@@ -39,10 +39,7 @@ pub fn pressure_gradient_into(
         if !want(i) {
             return g;
         }
-        let in_range = |j: usize| {
-            let r = offset(pos, i, j).1;
-            r < pairs.pair(i, j).re && r > 0.0
-        };
+        let in_range = |j: usize| offset_within(pos, i, j, pairs.pair(i, j).re).is_some();
         let reference = match form {
             GradientForm::Conservative => -p[i],
             GradientForm::Difference => p[i],
