@@ -5,7 +5,8 @@ Needs numpy and matplotlib (a plotting aid for docs/VALIDATION.md, not part of
 the tests).
 Usage: python validation/ensemble_p1.py OUT.png LABEL=DIR_PREFIX ...
   e.g. python validation/ensemble_p1.py p1.png defaults=runs/noise_ensemble/def_60
-  (members DIR_PREFIX_e0, _e1, ...)."""
+  (members DIR_PREFIX_e0, _e1, ...). XMAX= the end of the time axis in t*
+  (default 6.5)."""
 import csv
 import glob
 import math
@@ -40,7 +41,7 @@ for colour, arg in zip(plt.rcParams["axes.prop_cycle"].by_key()["color"], sys.ar
         if k == 0:
             ax[1].plot(t, p, color=colour, lw=0.5, label=f"{label}, member 0")
 for a in ax:
-    a.set_xlim(2, 6.5)
+    a.set_xlim(2, float(os.environ.get("XMAX", "6.5")))
     a.set_ylim(-0.2, 1.2)
     a.set_xlabel("t √(g/H)")
     a.set_ylabel("p / (ρgH)")

@@ -16,7 +16,8 @@ The smoothing and the RMS are those of `mrmps validate`
 0.1 t* wide, and the RMS of the differences at the signal's own samples, with
 the reference interpolated linearly. Standard library only.
 
-Usage: python3 validation/ensemble_rms.py GROUP=RUN_DIR [GROUP=RUN_DIR ...]
+Usage: python3 validation/ensemble_rms.py [--window A B] GROUP=RUN_DIR [GROUP=RUN_DIR ...]
+  --window A B: the RMS window in t* (default 2 7, `mrmps validate`'s)
   e.g. python3 validation/ensemble_rms.py single=runs/s0 single=runs/s1 \\
            multi=runs/m0 multi=runs/m1
 """
@@ -67,7 +68,7 @@ def interpolate(curve, times, t):
     return v0 + (v1 - v0) * (t - t0) / (t1 - t0)
 
 
-def rms(signal, reference, window=WINDOW):
+def rms(signal, reference, window):
     times = [t for t, _ in reference]
     diffs = []
     for t, v in signal:
@@ -76,7 +77,7 @@ def rms(signal, reference, window=WINDOW):
             if r is not None:
                 diffs.append(v - r)
     if not diffs:
-        raise SystemExit("no samples in t* [%g, %g]: are the runs long enough?" % window)
+        raise SystemExit("no samples in t* [%g, %g]: are the runs long enough?" % tuple(window))
     return math.sqrt(sum(d * d for d in diffs) / len(diffs))
 
 
@@ -92,6 +93,12 @@ def mean_curve(curves):
 
 
 def main(args):
+    window = WINDOW
+    if args[:1] == ["--window"]:
+        if len(args) < 3:
+            raise SystemExit(__doc__)
+        window = (float(args[1]), float(args[2]))
+        args = args[3:]
     if not args or any("=" not in a for a in args):
         raise SystemExit(__doc__)
     groups = {}
@@ -99,22 +106,22 @@ def main(args):
         name, run = arg.split("=", 1)
         groups.setdefault(name, []).append((run, smooth(load_p1(run))))
     names = list(groups)
-    print("RMS of the smoothed P1, t* in [%g, %g], in rho g H" % WINDOW)
+    print("RMS of the smoothed P1, t* in [%g, %g], in rho g H" % window)
     for name in names:
         members = groups[name]
         for i in range(len(members)):
             for j in range(i + 1, len(members)):
                 print("  %s: %s against %s: %.4f" % (
-                    name, members[j][0], members[i][0], rms(members[j][1], members[i][1])))
+                    name, members[j][0], members[i][0], rms(members[j][1], members[i][1], window)))
     if len(names) == 2:
         first, second = groups[names[0]], groups[names[1]]
         for run_b, curve_b in second:
             for run_a, curve_a in first:
-                print("  %s against %s: %.4f" % (run_b, run_a, rms(curve_b, curve_a)))
+                print("  %s against %s: %.4f" % (run_b, run_a, rms(curve_b, curve_a, window)))
         mean_a = mean_curve([c for _, c in first])
         mean_b = mean_curve([c for _, c in second])
         print("  mean of %s (%d) against mean of %s (%d): %.4f" % (
-            names[1], len(second), names[0], len(first), rms(mean_b, mean_a)))
+            names[1], len(second), names[0], len(first), rms(mean_b, mean_a, window)))
 
 
 if __name__ == "__main__":
